@@ -202,17 +202,20 @@ def stacked_pose(X_W0: np.ndarray, X_WO_now: np.ndarray, model) -> np.ndarray:
     return min(candidates, key=lambda X: np.linalg.norm(X[:3, :3] - X_WO_now[:3, :3]))
 
 
-def insert(world, X_EO: np.ndarray, X_W0: np.ndarray, p: AssemblyParams = ASSEMBLY) -> tuple[bool, dict]:
+def insert(world, X_EO: np.ndarray, X_W0: np.ndarray, p: AssemblyParams = ASSEMBLY,
+           on_stage=None) -> tuple[bool, dict]:
     """Carry the grasped brick (believed in-hand pose X_EO) above the lower brick's believed pose
-    X_W0, insert it, press, lift and hold. Returns (reachable, stage timings in ms)."""
+    X_W0, insert it, press, lift and hold. Returns (reachable, stage timings in ms).
+    ``on_stage(stage, world)``, if given, is called after "carry", "insert" and "lift" (untimed)."""
     arm, timings = world.arm, {}
     clock = time.perf_counter()
 
     def lap(stage):
         nonlocal clock
-        now = time.perf_counter()
-        timings[stage] = round((now - clock) * 1e3, 1)
-        clock = now
+        timings[stage] = round((time.perf_counter() - clock) * 1e3, 1)
+        if on_stage is not None:
+            on_stage(stage, world)
+        clock = time.perf_counter()
 
     X_WO_now = arm.end_effector_pose() @ X_EO
     X_WE = stacked_pose(X_W0, X_WO_now, world.model) @ invert(X_EO)
@@ -247,13 +250,16 @@ def _error(err) -> dict | None:
 
 def run_trial(config: str, seed: int, scenario: str = "noise", noise=None, gui: bool = False,
               X_WC: np.ndarray | None = None, mean_poses_file: Path | None = None,
-              p: AssemblyParams = ASSEMBLY) -> dict:
+              p: AssemblyParams = ASSEMBLY, on_stage=None) -> dict:
     """One assembly trial; returns the DESIGN.md trial record (errors against simulator truth).
 
     ``noise`` (x mm, y mm, theta deg) perturbs the picked block's pre-grasp pose (Eq. 1-2; the
     ``noise`` scenario's default is none, the ``complete`` scenario takes none). ``X_WC`` is the
     estimated camera pose (default ``data/calibration.json``). ``seed`` seeds the trial's one
-    generator (sensor noise, the pick) and, in ``complete``, the block placement."""
+    generator (sensor noise, the pick) and, in ``complete``, the block placement.
+    ``on_stage(stage, world)``, if given, is called after every stage (pictures; untimed): "scene",
+    the grasp's stages ("plan", "approach", "descend", "close", "lift", "hold"), "inhand" (HI, SI;
+    ``world.last_inhand`` then holds the ``InHandRecord``), "carry", "insert", "lift"."""
     from .calibration import load_calibration
     from .grasping import _bottom_height, execute_grasp, on_table
 
@@ -276,11 +282,12 @@ def run_trial(config: str, seed: int, scenario: str = "noise", noise=None, gui: 
     t0 = time.perf_counter()
     clock = t0
 
-    def lap(stage):
+    def lap(stage, picture: str | None = None):
         nonlocal clock
-        now = time.perf_counter()
-        timings[stage] = round((now - clock) * 1e3, 1)
-        clock = now
+        timings[stage] = round((time.perf_counter() - clock) * 1e3, 1)
+        if on_stage is not None and picture is not None:
+            on_stage(picture, world)
+        clock = time.perf_counter()
 
     if scenario == "noise":
         X_bar = mean_poses(mean_poses_file, p)
@@ -289,7 +296,7 @@ def run_trial(config: str, seed: int, scenario: str = "noise", noise=None, gui: 
         world = AssemblyWorld(hand, seed=seed, n_blocks=2, gui=gui)
     with world:
         _share_model(world)
-        lap("reset_load")
+        lap("reset_load", "scene")
         # Pre-grasp: the picked block's and the other block's believed poses.
         if scenario == "noise":
             X_pick, X_other = (planar_noise(noise).apply(X_bar[0]) if noise else X_bar[0]), X_bar[1]
@@ -305,7 +312,7 @@ def run_trial(config: str, seed: int, scenario: str = "noise", noise=None, gui: 
         block = _nearest_block(world, X_pick)
         lower = next(b for b in world.blocks if b is not block)
         # Grasp.
-        grasp = execute_grasp(world, block, X_pick)
+        grasp = execute_grasp(world, block, X_pick, on_stage=on_stage)
         timings.update({f"grasp_{stage}": ms for stage, ms in grasp.timings_ms.items()})
         clock = time.perf_counter()
         record["grasp_outcome"] = grasp.outcome
@@ -318,7 +325,8 @@ def run_trial(config: str, seed: int, scenario: str = "noise", noise=None, gui: 
         # In-hand localization (Algorithm 2).
         if iol:
             ih = localize_grasped(world, block, X_EO, X_WC=X_WC)
-            lap("inhand")
+            world.last_inhand = ih
+            lap("inhand", "inhand")
             record["inhand_error_before"] = _error(ih.error_before)
             record["inhand_error_after"] = _error(ih.error_after)
             record["finger_mask_iou"] = None if ih.finger_mask_iou is None else round(float(ih.finger_mask_iou), 4)
@@ -328,7 +336,7 @@ def run_trial(config: str, seed: int, scenario: str = "noise", noise=None, gui: 
             else:
                 record["reason"] = f"in-hand localization failed: {ih.reason}"
         # Insert and lift.
-        reachable, t_insert = insert(world, X_EO, X_other, p)
+        reachable, t_insert = insert(world, X_EO, X_other, p, on_stage)
         timings.update(t_insert)
         clock = time.perf_counter()
         up, low = _bottom_height(world, block), _bottom_height(world, lower)
