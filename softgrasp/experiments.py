@@ -19,20 +19,12 @@ from pathlib import Path
 import numpy as np
 
 from .geometry import sample_planar_noise
+from .nb import results_dir  # noqa: F401  (re-exported: ``experiments.results_dir`` is public)
 from .params import ASSEMBLY, AssemblyParams
 from .runner import TrialSpec
 from .task import CONFIGS, check_config
 
 NOISE_SERIES_FILE = "noise_series.json"
-
-
-def results_dir() -> Path:
-    """``data/results/`` of the checkout."""
-    from .nb import data_dir
-
-    path = data_dir() / "results"
-    path.mkdir(exist_ok=True)
-    return path
 
 
 def generate_noise_series(p: AssemblyParams = ASSEMBLY) -> list[tuple[float, float, float]]:

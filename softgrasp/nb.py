@@ -1,7 +1,9 @@
 """Helpers for the notebooks: the quick-mode switch and where figures go.
 
 Set ``SOFTGRASP_QUICK=1`` (the notebook tests do) to shrink every notebook's work to
-seconds; the full run is the default.
+seconds; the full run is the default. Set ``SOFTGRASP_RESULTS_DIR=DIR`` to read and write the
+experiments' results (CSV rows, noise series, mean poses, studies) in DIR instead of
+``data/results/`` (a scratch run that must not touch the checkout's results).
 """
 
 from __future__ import annotations
@@ -39,6 +41,16 @@ def figures_dir() -> Path:
 
 
 def data_dir() -> Path:
+    """``data/`` of the checkout (calibration, classifiers, results)."""
     path = repo_root() / "data"
     path.mkdir(exist_ok=True)
+    return path
+
+
+def results_dir() -> Path:
+    """Where the experiments' results live: ``$SOFTGRASP_RESULTS_DIR`` when set (created if
+    missing), else ``data/results/`` of the checkout."""
+    env = os.environ.get("SOFTGRASP_RESULTS_DIR", "")
+    path = Path(env).expanduser() if env else data_dir() / "results"
+    path.mkdir(parents=True, exist_ok=True)
     return path

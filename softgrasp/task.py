@@ -112,9 +112,10 @@ class AssemblyWorld(RobotWorld):
 
 
 def mean_poses_path() -> Path:
-    from .nb import data_dir
+    """``noise_mean_poses.json`` in the results folder (``nb.results_dir``)."""
+    from .nb import results_dir
 
-    return data_dir() / "results" / MEAN_POSES_FILE
+    return results_dir() / MEAN_POSES_FILE
 
 
 def compute_mean_poses(n: int | None = None, p: AssemblyParams = ASSEMBLY, X_WC=None) -> dict:

@@ -73,3 +73,14 @@ def test_reproduce_refuses_an_unknown_configuration_before_running(capsys, tmp_p
     with pytest.raises(SystemExit) as exit_:
         main(["reproduce", "--experiment", "noise", "--configs", "H,XX", "--out", str(tmp_path)])
     assert exit_.value.code == 2 and "unknown config 'XX'" in capsys.readouterr().err
+
+
+def test_the_results_folder_can_be_redirected(tmp_path, monkeypatch):
+    from softgrasp.experiments import results_dir
+    from softgrasp.task import mean_poses_path
+
+    monkeypatch.setenv("SOFTGRASP_RESULTS_DIR", str(tmp_path / "scratch"))
+    assert results_dir() == tmp_path / "scratch" and results_dir().is_dir()
+    assert mean_poses_path().parent == tmp_path / "scratch"
+    monkeypatch.delenv("SOFTGRASP_RESULTS_DIR")
+    assert results_dir().parts[-2:] == ("data", "results")
