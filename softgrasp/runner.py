@@ -6,6 +6,8 @@ rewritten to a temporary file and renamed over the old one, so a kill never leav
 row), kept sorted by (experiment, config, trial) so serial, parallel and Dask runs write the
 same file, and a rerun skips the trials already in the file. Trials run in this process,
 in local worker processes, or on a Dask cluster; a trial's outcome depends only on its spec.
+An experiment may add columns of its own (``TrialSpec.extra``, ``ResultsFile(columns=...)``),
+e.g. the noise level of a sweep; they stand after ``seed``.
 """
 
 from __future__ import annotations
@@ -29,13 +31,15 @@ class ResultsError(ValueError):
 
 @dataclass(frozen=True)
 class TrialSpec:
-    """One seeded trial. ``noise`` is the planar pose noise (x mm, y mm, theta deg) or None."""
+    """One seeded trial. ``noise`` is the planar pose noise (x mm, y mm, theta deg) or None;
+    ``extra`` holds the experiment's own columns as (name, number) pairs, written into its row."""
 
     experiment: str
     config: str
     trial: int
     seed: int
     noise: tuple[float, float, float] | None = None
+    extra: tuple[tuple[str, float], ...] = ()
 
     @property
     def key(self) -> tuple[str, str, int]:
@@ -48,6 +52,16 @@ COLUMNS = ("experiment", "config", "trial", "seed", "noise_x_mm", "noise_y_mm", 
            "inhand_after_mm", "inhand_after_deg", "finger_mask_iou", "time_ms", "version")
 _INT = {"trial", "seed", "grasped", "assembled"}
 _STR = {"experiment", "config", "outcome", "version"}
+
+
+def columns_with(extra: Iterable[str] = ()) -> tuple[str, ...]:
+    """The columns of a results file with an experiment's ``extra`` columns (numbers), after ``seed``."""
+    extra = tuple(extra)
+    clash = [c for c in extra if c in COLUMNS]
+    if clash or len(set(extra)) != len(extra):
+        raise ResultsError(f"extra columns {list(extra)} repeat a column ({clash or 'each other'})")
+    i = COLUMNS.index("seed") + 1
+    return COLUMNS[:i] + extra + COLUMNS[i:]
 
 
 def row_from_result(spec: TrialSpec, result: dict, time_ms: float) -> dict:
@@ -65,12 +79,12 @@ def row_from_result(spec: TrialSpec, result: dict, time_ms: float) -> dict:
             "inhand_before_mm": err("inhand_error_before", "mm"), "inhand_before_deg": err("inhand_error_before", "deg"),
             "inhand_after_mm": err("inhand_error_after", "mm"), "inhand_after_deg": err("inhand_error_after", "deg"),
             "finger_mask_iou": float("nan") if iou is None else float(iou),
-            "time_ms": float(time_ms), "version": __version__}
+            "time_ms": float(time_ms), "version": __version__, **{k: float(v) for k, v in spec.extra}}
 
 
-def _parse(row: dict[str, str], where: str) -> dict:
+def _parse(row: dict[str, str], columns: tuple[str, ...], where: str) -> dict:
     out = {}
-    for col in COLUMNS:
+    for col in columns:
         text = row[col]
         try:
             out[col] = text if col in _STR else int(text) if col in _INT else float(text)
@@ -86,10 +100,13 @@ def _format(value) -> str:
 
 
 class ResultsFile:
-    """The rows of one CSV results file; ``add`` writes the file atomically."""
+    """The rows of one CSV results file; ``add`` writes the file atomically. ``extra`` names the
+    experiment's own columns (see ``columns_with``); a file with other columns is refused."""
 
-    def __init__(self, path: str | Path):
+    def __init__(self, path: str | Path, extra: Iterable[str] = ()):
         self.path = Path(path)
+        self.extra = tuple(extra)
+        self.columns = columns_with(self.extra)
         self.rows: list[dict] = self._load()
 
     def _load(self) -> list[dict]:
@@ -97,15 +114,15 @@ class ResultsFile:
             return []
         with open(self.path, newline="") as f:
             reader = csv.DictReader(f)
-            if tuple(reader.fieldnames or ()) != COLUMNS:
+            if tuple(reader.fieldnames or ()) != self.columns:
                 raise ResultsError(f"{self.path}: its columns {reader.fieldnames} are not this softgrasp's "
-                                   f"{list(COLUMNS)}; move it away to start afresh")
+                                   f"{list(self.columns)}; move it away to start afresh")
             rows = []
             for line, row in enumerate(reader, start=2):
                 where = f"{self.path}, line {line}"
                 if None in row or any(v is None for v in row.values()):
                     raise ResultsError(f"{where}: malformed row (wrong number of fields)")
-                parsed = _parse(row, where)
+                parsed = _parse(row, self.columns, where)
                 if parsed["version"] != __version__:
                     raise ResultsError(f"{where}: row written by softgrasp {parsed['version']}, this is "
                                        f"{__version__}; its outcomes may differ: move the file away to rerun")
@@ -123,9 +140,9 @@ class ResultsFile:
         self.rows.sort(key=lambda r: (r["experiment"], r["config"], r["trial"]))
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
-        writer.writerow(COLUMNS)
+        writer.writerow(self.columns)
         for r in self.rows:
-            writer.writerow([_format(r[c]) for c in COLUMNS])
+            writer.writerow([_format(r[c]) for c in self.columns])
         self.path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=self.path.parent, prefix=f".{self.path.name}.")
         try:
@@ -157,6 +174,15 @@ def _connect_scheduler(address: str):
         raise ResultsError(f"the Dask scheduler at {address} does not answer ({e.__class__.__name__})") from None
 
 
+def _stale(spec: TrialSpec, row: dict) -> str | None:
+    """How a stored row differs from the spec of the same trial (seed, noise, extra columns), or None."""
+    nx, ny, nt = spec.noise if spec.noise is not None else (0.0, 0.0, 0.0)
+    want = {"seed": spec.seed, "noise_x_mm": float(nx), "noise_y_mm": float(ny), "noise_theta_deg": float(nt),
+            **{k: float(v) for k, v in spec.extra}}
+    diff = [f"{k} {row[k]!r} (now {v!r})" for k, v in want.items() if row[k] != v]
+    return ", ".join(diff) if diff else None
+
+
 def run_trials(specs: Iterable[TrialSpec], trial_fn: Callable[[TrialSpec], dict], results: ResultsFile,
                workers: int = 1, scheduler: str | None = None, progress: bool = True) -> list[dict]:
     """Run the trials of ``specs`` not yet in ``results``, writing each row as it finishes.
@@ -164,12 +190,25 @@ def run_trials(specs: Iterable[TrialSpec], trial_fn: Callable[[TrialSpec], dict]
     ``trial_fn`` must be a module-level function (it is pickled to the workers). Serial when
     ``workers`` is 1 and no ``scheduler`` is given; else local processes or a Dask cluster.
     Returns the rows added. A trial that raises stops the run after the rows already written.
+    A stored row whose seed, noise or extra columns differ from its spec's (the experiment's
+    settings changed since it ran) is refused before anything runs, the file untouched.
     """
     from tqdm.auto import tqdm
 
     if workers < 1:
         raise ResultsError(f"--workers must be at least 1, got {workers}")
-    done = results.done()
+    specs = list(specs)
+    for s in specs:
+        if {k for k, _ in s.extra} != set(results.extra):
+            raise ResultsError(f"trial {s.key} carries the columns {[k for k, _ in s.extra]}, "
+                               f"{results.path} has {list(results.extra)}")
+    stored = {(r["experiment"], r["config"], r["trial"]): r for r in results.rows}
+    for s in specs:
+        why = _stale(s, stored[s.key]) if s.key in stored else None
+        if why:
+            raise ResultsError(f"{results.path}: trial {s.key} was run with other settings ({why}); "
+                               f"move the file away to rerun")
+    done = set(stored)
     todo = [s for s in specs if s.key not in done]
     if len({s.key for s in todo}) != len(todo):
         raise ResultsError("the same trial is requested twice")

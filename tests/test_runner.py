@@ -135,3 +135,31 @@ def test_unreachable_scheduler_is_a_clear_error_and_touches_nothing(tmp_path):
     assert path.read_bytes() == before
     with pytest.raises(ResultsError, match="workers"):
         run_trials(specs(1), fx.seeded_trial, ResultsFile(path), workers=0)
+
+
+def test_extra_columns_stand_after_the_seed_and_must_match_the_file(tmp_path):
+    path = tmp_path / "sweep.csv"
+    level = [TrialSpec(s.experiment, s.config, s.trial, s.seed, s.noise, (("sigma_t_mm", 10.0),)) for s in specs(3)]
+    run_trials(level, fx.seeded_trial, ResultsFile(path, extra=("sigma_t_mm",)), progress=False)
+    header = path.read_text().splitlines()[0].split(",")
+    assert header[:5] == ["experiment", "config", "trial", "seed", "sigma_t_mm"]
+    assert [r["sigma_t_mm"] for r in ResultsFile(path, extra=("sigma_t_mm",)).rows] == [10.0] * 6
+    with pytest.raises(ResultsError, match="columns"):
+        ResultsFile(path)                                  # read without its extra column
+    with pytest.raises(ResultsError, match="carries the columns"):
+        run_trials(specs(3), fx.seeded_trial, ResultsFile(path, extra=("sigma_t_mm",)), progress=False)
+    with pytest.raises(ResultsError, match="repeat a column"):
+        ResultsFile(tmp_path / "x.csv", extra=("seed",))
+
+
+def test_a_row_run_with_other_settings_is_refused_untouched(tmp_path):
+    path = tmp_path / "noise.csv"
+    run_trials(specs(3), fx.seeded_trial, ResultsFile(path), progress=False)
+    before = path.read_bytes()
+    moved = [TrialSpec(s.experiment, s.config, s.trial, s.seed, (1.0, 2.0, 3.0)) for s in specs(4)]
+    with pytest.raises(ResultsError, match=r"trial \('noise', 'H', 0\) was run with other settings \(noise_x_mm"):
+        run_trials(moved, fx.seeded_trial, ResultsFile(path), progress=False)
+    reseeded = [TrialSpec(s.experiment, s.config, s.trial, s.seed + 1, s.noise) for s in specs(4)]
+    with pytest.raises(ResultsError, match="seed 1000 \\(now 1001\\)"):
+        run_trials(reseeded, fx.seeded_trial, ResultsFile(path), progress=False)
+    assert path.read_bytes() == before
