@@ -398,6 +398,19 @@ class AssemblyParams:
     noise_sigma_r_deg: float = 20.0
     noise_seed: int = 2016              # the one noise series, shared by H, HI, S, SI
     complete_trials: int = 100          # Table 2
+    # Beyond the paper: success against the noise level (``softgrasp reproduce --experiment sweep``),
+    # the noise scenario at every sigma_t below (mm), sigma_r scaled alike at the paper's ratio
+    # (noise_sigma_r_deg / noise_sigma_t_mm: 20 deg per 20 mm). ``sweep_draws`` Eq. (2) draws per
+    # level from ``sweep_seed``, the same for H, HI, S, SI; every level scales the same standard-normal
+    # draws (common random numbers), so levels differ in the size of the noise, not in its luck.
+    sweep_sigma_t_mm: tuple[float, ...] = (0.0, 10.0, 20.0, 30.0, 40.0)
+    sweep_draws: int = 20
+    sweep_seed: int = 2017
+
+    @property
+    def sweep_sigma_r_deg(self) -> tuple[float, ...]:
+        """sigma_r (deg) of every sweep level: sigma_t at the paper's ratio of sigma_r to sigma_t."""
+        return tuple(t * self.noise_sigma_r_deg / self.noise_sigma_t_mm for t in self.sweep_sigma_t_mm)
 
 
 ASSEMBLY = AssemblyParams()
