@@ -16,8 +16,10 @@ export MPLBACKEND ?= Agg
 
 # Experiments first (resumable: finished trials in data/results/ are kept), then the figures drawn
 # from stored benchmark data, then every notebook in full mode (they read data/results/).
+# The noise sweep (beyond the paper, 400 trials) is not part of `all`: it runs as its own command after it.
 reproduce: $(STAMP)
 	$(VENV)/bin/softgrasp reproduce --experiment all --workers 2
+	$(VENV)/bin/softgrasp reproduce --experiment sweep --workers 2
 	$(PY) benchmarks/bench_grasp.py --plot-only
 	for nb in notebooks/0*.ipynb; do \
 	  SOFTGRASP_QUICK=0 $(VENV)/bin/jupyter nbconvert --to notebook --execute --inplace "$$nb" || exit 1; \

@@ -149,3 +149,49 @@ def fig5(rows, title: str = "Grasping and assembly against pose noise (cf. paper
     fig.suptitle(title)
     fig.tight_layout(rect=(0, 0.05, 1, 0.97))
     return fig
+
+
+#: Line style of each configuration in rate plots: colour by hand, solid with in-hand localization.
+CONFIG_STYLES = {"H": ("tab:red", "--", "o"), "HI": ("tab:red", "-", "s"),
+                 "S": ("tab:blue", "--", "o"), "SI": ("tab:blue", "-", "s")}
+
+
+def sweep_figure(rows, title: str = "Success against pose noise (noise scenario, beyond the paper)"):
+    """Grasp and assembly success (%) of the ``sweep`` rows against the noise level sigma_t (mm),
+    a line per configuration with its 95% Wilson band shaded; the paper's level (sigma_t 20 mm,
+    sigma_r 20 deg) marked. sigma_r scales with sigma_t at the paper's ratio."""
+    from collections import Counter
+
+    import matplotlib.pyplot as plt
+
+    from .params import ASSEMBLY
+    from .results import by_config, rates
+
+    groups = {c: rs for c, rs in by_config(rows, "sweep").items() if rs}
+    if not groups:
+        raise ValueError("sweep_figure needs rows of the 'sweep' experiment (with sigma_t_mm), got none")
+    ratio = ASSEMBLY.noise_sigma_r_deg / ASSEMBLY.noise_sigma_t_mm
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    for ax, (key, label) in zip(axes, (("grasp", "grasp success"), ("assembly", "assembly success"))):
+        for config, rs in groups.items():
+            colour, line, marker = CONFIG_STYLES.get(config, ("black", "-", "o"))
+            levels = sorted({r["sigma_t_mm"] for r in rs})
+            rate = [rates([r for r in rs if r["sigma_t_mm"] == t])[key] for t in levels]
+            ax.plot(levels, [100 * x.value for x in rate], line, marker=marker, color=colour, label=config)
+            ax.fill_between(levels, [100 * x.low for x in rate], [100 * x.high for x in rate],
+                            color=colour, alpha=0.12, linewidth=0)
+        ax.axvline(ASSEMBLY.noise_sigma_t_mm, color="grey", linestyle=":",
+                   label=f"paper's level ({ASSEMBLY.noise_sigma_t_mm:g} mm, {ASSEMBLY.noise_sigma_r_deg:g} deg)")
+        ax.set_xlabel(rf"$\sigma_t$ [mm]  ($\sigma_r$ = {ratio:g} deg/mm $\times\ \sigma_t$)")
+        ax.set_xticks(sorted({r["sigma_t_mm"] for rs in groups.values() for r in rs} | {ASSEMBLY.noise_sigma_t_mm}))
+        ax.set_title(f"{label} (95% Wilson bands)")
+        ax.set_ylim(-3, 103)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("trials [%]")
+    counts = Counter((r["config"], r["sigma_t_mm"]) for rs in groups.values() for r in rs).values()
+    n = f"{max(counts)}" if min(counts) == max(counts) else f"{min(counts)}-{max(counts)}"
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=9)
+    fig.suptitle(f"{title}: {n} draws per level")
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    return fig

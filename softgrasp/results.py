@@ -63,3 +63,20 @@ def table2(rows: Iterable[dict]) -> str:
                  for c in paper.CONFIGS]
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     return head + "\n".join(lines) + "\n"
+
+
+def sweep_table(rows: Iterable[dict]) -> str:
+    """The noise sweep as Markdown: per noise level (sigma_t mm), grasp and assembly success of each
+    configuration, ours [95% Wilson CI]."""
+    groups = {c: rs for c, rs in by_config(rows, "sweep").items() if rs}
+    levels = sorted({r["sigma_t_mm"] for rs in groups.values() for r in rs})
+    head = ("| sigma_t [mm] | " + " | ".join(f"{c} grasp | {c} assembly" for c in groups) + " |\n|---|"
+            + "---|" * 2 * len(groups) + "\n")
+    lines = []
+    for t in levels:
+        cells = []
+        for rs in groups.values():
+            r = rates([x for x in rs if x["sigma_t_mm"] == t])
+            cells += [f"{r['grasp']} ({r['grasp'].n})", f"{r['assembly']}"]
+        lines.append(f"| {t:g} | " + " | ".join(cells) + " |")
+    return head + "\n".join(lines) + "\n"

@@ -71,20 +71,41 @@ def complete(out: Path, options=None, **_) -> list[Path]:
     return [results.path, table]
 
 
-#: Experiments by name, in the order ``--experiment all`` runs them. Each takes the output
-#: folder and the parsed options and returns the files it wrote.
-EXPERIMENTS = {"scene": scene_figure, "repeatability": repeatability, "noise": noise, "complete": complete}
+def sweep(out: Path, options=None, **_) -> list[Path]:
+    """Beyond the paper: the noise scenario at every noise level of ``params.AssemblyParams.sweep_*``
+    (``data/results/sweep.csv``, draws in ``sweep_series.json``) and success against the level,
+    ``figures/sweep_success_vs_noise.png/.pdf``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from ..plots import save_figure, sweep_figure
+    from ..results import sweep_table
+
+    results = _run("sweep", options)
+    print("sweep: success against the noise level (ours [95% Wilson CI], trials per level)\n"
+          + sweep_table(results.rows))
+    return [results.path, save_figure(sweep_figure(results.rows), "sweep_success_vs_noise", out, pdf=True)]
+
+
+#: Experiments by name. Each takes the output folder and the parsed options and returns the files it wrote.
+EXPERIMENTS = {"scene": scene_figure, "repeatability": repeatability, "noise": noise, "complete": complete,
+               "sweep": sweep}
+#: What ``--experiment all`` runs, in order. The sweep (100 physics trials per configuration) is
+#: left out: it runs as its own command after ``all`` (see the Makefile's ``reproduce`` target).
+ALL = ("scene", "repeatability", "noise", "complete")
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("reproduce", help="rebuild the experiments' results and figures",
                        description="Run the named experiment (or all of them) and write results to data/results "
-                                   "and figures to --out. Trials already in a results file are skipped: a killed "
+                                   "(or $SOFTGRASP_RESULTS_DIR) and figures to --out. Trials already in a results file are skipped: a killed "
                                    "run resumes where it stopped.")
-    p.add_argument("--experiment", default="all", choices=[*EXPERIMENTS, "all"], help="what to rebuild")
+    p.add_argument("--experiment", default="all", choices=[*EXPERIMENTS, "all"],
+                   help=f"what to rebuild (all = {', '.join(ALL)}; the sweep runs only when named)")
     p.add_argument("--out", type=Path, default=None, help="figure folder (default: the repository's figures/)")
     p.add_argument("--trials", type=int, default=None,
-                   help="trials per configuration (default: the paper's, 50 noise / 100 complete)")
+                   help="trials per configuration (default: the paper's, 50 noise / 100 complete); "
+                        "for the sweep, draws per noise level (default 20)")
     p.add_argument("--configs", default=None, help="comma-separated configurations (default H,HI,S,SI)")
     p.add_argument("--workers", type=int, default=1, help="local worker processes (default 1)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
@@ -96,7 +117,7 @@ def run(args) -> int:
     from ..nb import figures_dir
 
     out = args.out if args.out is not None else figures_dir()
-    names = list(EXPERIMENTS) if args.experiment == "all" else [args.experiment]
+    names = list(ALL) if args.experiment == "all" else [args.experiment]
     for name in names:
         for path in EXPERIMENTS[name](out, options=args):
             print(f"{name}: wrote {path}")
