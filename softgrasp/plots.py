@@ -156,10 +156,12 @@ CONFIG_STYLES = {"H": ("tab:red", "--", "o"), "HI": ("tab:red", "-", "s"),
                  "S": ("tab:blue", "--", "o"), "SI": ("tab:blue", "-", "s")}
 
 
-def sweep_figure(rows, title: str = "Success against pose noise (noise scenario, beyond the paper)"):
+def sweep_figure(rows, title: str = "Success against pose noise (noise scenario, beyond the paper)",
+                 dodge_mm: float = 0.4):
     """Grasp and assembly success (%) of the ``sweep`` rows against the noise level sigma_t (mm),
     a line per configuration with its 95% Wilson band shaded; the paper's level (sigma_t 20 mm,
-    sigma_r 20 deg) marked. sigma_r scales with sigma_t at the paper's ratio."""
+    sigma_r 20 deg) marked. sigma_r scales with sigma_t at the paper's ratio. The markers of the
+    configurations stand ``dodge_mm`` apart about their level, so equal rates stay visible."""
     from collections import Counter
 
     import matplotlib.pyplot as plt
@@ -173,12 +175,13 @@ def sweep_figure(rows, title: str = "Success against pose noise (noise scenario,
     ratio = ASSEMBLY.noise_sigma_r_deg / ASSEMBLY.noise_sigma_t_mm
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
     for ax, (key, label) in zip(axes, (("grasp", "grasp success"), ("assembly", "assembly success"))):
-        for config, rs in groups.items():
+        for i, (config, rs) in enumerate(groups.items()):
             colour, line, marker = CONFIG_STYLES.get(config, ("black", "-", "o"))
             levels = sorted({r["sigma_t_mm"] for r in rs})
             rate = [rates([r for r in rs if r["sigma_t_mm"] == t])[key] for t in levels]
-            ax.plot(levels, [100 * x.value for x in rate], line, marker=marker, color=colour, label=config)
-            ax.fill_between(levels, [100 * x.low for x in rate], [100 * x.high for x in rate],
+            x = np.array(levels) + dodge_mm * (i - (len(groups) - 1) / 2)
+            ax.plot(x, [100 * r.value for r in rate], line, marker=marker, color=colour, label=config)
+            ax.fill_between(x, [100 * r.low for r in rate], [100 * r.high for r in rate],
                             color=colour, alpha=0.12, linewidth=0)
         ax.axvline(ASSEMBLY.noise_sigma_t_mm, color="grey", linestyle=":",
                    label=f"paper's level ({ASSEMBLY.noise_sigma_t_mm:g} mm, {ASSEMBLY.noise_sigma_r_deg:g} deg)")
@@ -189,9 +192,10 @@ def sweep_figure(rows, title: str = "Success against pose noise (noise scenario,
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("trials [%]")
     counts = Counter((r["config"], r["sigma_t_mm"]) for rs in groups.values() for r in rs).values()
-    n = f"{max(counts)}" if min(counts) == max(counts) else f"{min(counts)}-{max(counts)}"
+    n = f"{max(counts)} draw{'s' if max(counts) > 1 else ''}" if min(counts) == max(counts) \
+        else f"{min(counts)}-{max(counts)} draws"
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=9)
-    fig.suptitle(f"{title}: {n} draws per level")
+    fig.suptitle(f"{title}: {n} per level")
     fig.tight_layout(rect=(0, 0.07, 1, 1))
     return fig
