@@ -23,36 +23,17 @@ import numpy as np
 
 
 def render_scenes(seeds, n_blocks=2):
-    from softgrasp.sim.scene import TabletopScene
+    """Seeded scenes rendered once with Kinect noise: (frame, true X_WO of the blocks) each."""
+    from softgrasp.sim.scene import render_seeded_frames
 
-    out = []
-    for seed in seeds:
-        with TabletopScene(seed=seed, n_blocks=n_blocks) as scene:
-            frame = scene.render(noise="kinect", rng=np.random.default_rng(seed))
-            frame.seg_body = frame.seg_link = None             # perception never reads them
-            out.append((frame, [scene.X_WO(b) for b in scene.blocks]))
-    return out
+    return render_seeded_frames(seeds, n_blocks=n_blocks)
 
 
 def score(results, model, match_mm=10.0):
     """Errors of the detection matched to each true block, misses and false detections."""
-    from softgrasp.geometry import pose_error
+    from softgrasp.perception.scoring import score as score_against_truth
 
-    et, er, missed, false = [], [], 0, 0
-    for poses, truth in results:
-        used = set()
-        for X_true in truth:
-            errs = [(pose_error(X, X_true, model.symmetries), i) for i, X in enumerate(poses)]
-            errs = [(e, i) for e, i in errs if e.mm < match_mm]
-            if not errs:
-                missed += 1
-                continue
-            e, i = min(errs, key=lambda x: x[0].translation)
-            used.add(i)
-            et.append(e.mm)
-            er.append(e.deg)
-        false += len(poses) - len(used)
-    return np.array(et), np.array(er), missed, false
+    return score_against_truth(results, model.symmetries, match_mm)
 
 
 def summary(name, et, er, missed, false, ms=None):

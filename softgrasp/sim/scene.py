@@ -160,3 +160,17 @@ class TabletopScene:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def render_seeded_frames(seeds, n_blocks: int = 2, noise: str = "kinect",
+                         model: str = "duplo_2x4") -> list[tuple[Frame, list[np.ndarray]]]:
+    """One frame per seed: the seeded scene of ``n_blocks`` random bricks rendered once by the mounted
+    sensor (noise from a generator seeded like the scene), and the bricks' true poses X_WO (world, metres).
+    The frames' segmentation is dropped (perception never reads it); ``X_WC`` is the simulator's."""
+    out = []
+    for seed in seeds:
+        with TabletopScene(seed=int(seed), n_blocks=n_blocks, model=model) as scene:
+            frame = scene.render(noise=noise, rng=np.random.default_rng(int(seed)))
+            frame.seg_body = frame.seg_link = None
+            out.append((frame, [scene.X_WO(b) for b in scene.blocks]))
+    return out
