@@ -199,3 +199,56 @@ def sweep_figure(rows, title: str = "Success against pose noise (noise scenario,
     fig.suptitle(f"{title}: {n} per level")
     fig.tight_layout(rect=(0, 0.07, 1, 1))
     return fig
+
+
+def delta_figure(study: dict, title: str = "Algorithm 1: the rotation step Delta against accuracy and time"):
+    """The Delta study (``delta_study.delta_study``) against Delta (deg, log scale; the number of ICP
+    starts under each tick): translation (mm) and rotation (deg) error, median and 95th percentile, with
+    the success thresholds; success rate with its 95% Wilson band; median time per localization (CPU
+    total, ICP stage wall clock). Algorithm 1's default Delta is marked."""
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter, LogLocator
+
+    rows, s = study["rows"], study["settings"]
+    if not rows:
+        raise ValueError("delta_figure needs a study with at least one Delta row, got none")
+    d = np.array([r["delta_deg"] for r in rows])
+
+    def series(key, q):
+        return np.array([np.nan if r[key][q] is None else r[key][q] for r in rows], dtype=float)
+
+    fig, axes = plt.subplots(1, 4, figsize=(17, 4.2))
+    for ax, key, unit, limit in ((axes[0], "translation_mm", "mm", s["success_mm"]),
+                                 (axes[1], "rotation_deg", "deg", s["success_deg"])):
+        ax.plot(d, series(key, "median"), "o-", color="tab:blue", label="median")
+        ax.plot(d, series(key, "p95"), "s--", color="tab:blue", alpha=0.7, label="95th percentile")
+        ax.axhline(limit, color="tab:green", linestyle="-.", linewidth=1, label=f"success limit {limit:g} {unit}")
+        ax.set_yscale("log")
+        ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.set_ylabel(f"{key.split('_')[0]} error [{unit}]")
+    rate = np.array([[r["success"][k] for k in ("rate", "low", "high")] for r in rows]) * 100
+    axes[2].plot(d, rate[:, 0], "o-", color="tab:purple")
+    axes[2].fill_between(d, rate[:, 1], rate[:, 2], color="tab:purple", alpha=0.15, linewidth=0)
+    axes[2].set_ylim(-3, 103)
+    axes[2].set_ylabel(f"blocks within {s['success_mm']:g} mm and {s['success_deg']:g} deg [%]")
+    axes[3].plot(d, [r["time_ms"]["cpu_median"] for r in rows], "o-", color="tab:orange", label="CPU, whole localization")
+    axes[3].plot(d, [r["time_ms"]["icp_wall_median"] for r in rows], "s--", color="tab:orange", alpha=0.7,
+                 label="wall clock, ICP stage")
+    axes[3].set_ylim(bottom=0)
+    axes[3].set_ylabel("median time per localization [ms]")
+    for ax, name in zip(axes, ("translation error", "rotation error", "success (95% Wilson band)", "time")):
+        ax.axvline(s["default_step_deg"], color="grey", linestyle=":", label=f"default Delta {s['default_step_deg']:g} deg")
+        ax.set_xscale("log")
+        ax.set_xticks(d)
+        ax.set_xticklabels([f"{v:g}\n{r['starts']}" for v, r in zip(d, rows)], fontsize=8)
+        ax.minorticks_off()
+        ax.set_xlabel("Delta [deg]  (ICP starts)")
+        ax.set_title(name)
+        ax.grid(alpha=0.3, which="both")
+    for ax in (axes[0], axes[1], axes[3]):
+        ax.legend(fontsize=8, loc="best")
+    fig.suptitle(f"{title}: {s['scenes']} seeded {s['n_blocks']}-block scenes ({rows[0]['blocks']} blocks), "
+                 f"{s['noise']} sensor noise, exact camera pose")
+    fig.tight_layout()
+    return fig

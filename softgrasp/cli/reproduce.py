@@ -29,6 +29,22 @@ def repeatability(out: Path, options=None, **_) -> list[Path]:
     return [mean_poses_path()]
 
 
+def delta(out: Path, options=None, **_) -> list[Path]:
+    """Beyond the paper: Algorithm 1's rotation step Delta against accuracy and time on seeded scenes
+    (``data/results/delta_study.json``, kept while its settings hold: then only the figure is redrawn)
+    and ``figures/delta_vs_accuracy.png/.pdf``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from ..delta_study import delta_study, delta_study_path, delta_table
+    from ..plots import delta_figure, save_figure
+
+    study = delta_study()
+    print(f"delta: Algorithm 1 against the rotation step Delta ({study['settings']['scenes']} scenes, "
+          f"* = default; errors against simulator truth)\n" + delta_table(study))
+    return [delta_study_path(), save_figure(delta_figure(study), "delta_vs_accuracy", out, pdf=True)]
+
+
 def _configs(options) -> list[str] | None:
     text = getattr(options, "configs", None)
     return None if text is None else [c.strip() for c in text.split(",") if c.strip()]
@@ -88,11 +104,11 @@ def sweep(out: Path, options=None, **_) -> list[Path]:
 
 
 #: Experiments by name. Each takes the output folder and the parsed options and returns the files it wrote.
-EXPERIMENTS = {"scene": scene_figure, "repeatability": repeatability, "noise": noise, "complete": complete,
-               "sweep": sweep}
+EXPERIMENTS = {"scene": scene_figure, "repeatability": repeatability, "delta": delta, "noise": noise,
+               "complete": complete, "sweep": sweep}
 #: What ``--experiment all`` runs, in order. The sweep (100 physics trials per configuration) is
 #: left out: it runs as its own command after ``all`` (see the Makefile's ``reproduce`` target).
-ALL = ("scene", "repeatability", "noise", "complete")
+ALL = ("scene", "repeatability", "delta", "noise", "complete")
 
 
 def add_parser(sub) -> None:
