@@ -12,7 +12,8 @@ detections matched to a true block (within ``match_mm``; blocks stand at least 8
 that converged to a wrong orientation shows as a large error, not as a miss), the blocks missed and
 the false detections, the success rate (error within ``success_mm`` and ``success_deg``; a miss fails)
 with its 95% Wilson interval, and the median time per localization (one frame, PlaneSeg and ICP):
-CPU time, and the wall-clock time of the ICP stage alone (the only stage Delta changes).
+CPU time (what to compare: it does not count waiting for a core on a shared machine), wall-clock
+time, and the wall-clock time of the ICP stage alone (the only stage Delta changes).
 """
 
 from __future__ import annotations
@@ -27,6 +28,8 @@ import numpy as np
 from .perception.pregrasp import DEFAULT_MIN_LIKELIHOOD, DEFAULT_STEP_DEG
 
 DELTA_STUDY_FILE = "delta_study.json"
+#: Layout of the saved study; a file of another layout is recomputed.
+STUDY_FORMAT = 2
 
 
 @dataclass(frozen=True)
@@ -65,7 +68,8 @@ class DeltaStudyParams:
 
         s = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
         return {**s, "deltas_deg": list(self.deltas), "default_step_deg": float(DEFAULT_STEP_DEG),
-                "min_likelihood": DEFAULT_MIN_LIKELIHOOD, "camera_pose": "simulator X_WC", "version": __version__}
+                "min_likelihood": DEFAULT_MIN_LIKELIHOOD, "camera_pose": "simulator X_WC", "version": __version__,
+                "format": STUDY_FORMAT}
 
 
 DELTA_STUDY = DeltaStudyParams()
@@ -78,9 +82,10 @@ def _percentiles(values: list[float]) -> dict:
     return {"median": round(float(np.median(v)), 4), "p95": round(float(np.percentile(v, 95)), 4)}
 
 
-def summarize(delta: float, starts: int, errors: list, false: int, cpu_ms: list[float], icp_ms: list[float],
+def summarize(delta: float, starts: int, errors: list, false: int, times_ms: dict[str, list[float]],
               p: DeltaStudyParams) -> dict:
-    """One Delta's row of the study from its per-block errors (``PoseError`` or None for a miss)."""
+    """One Delta's row of the study from its per-block errors (``PoseError`` or None for a miss) and
+    its per-frame times (ms) by kind ("cpu", "wall", "icp_wall")."""
     from .stats import wilson
 
     found = [e for e in errors if e is not None]
@@ -92,8 +97,7 @@ def summarize(delta: float, starts: int, errors: list, false: int, cpu_ms: list[
             "rotation_deg": _percentiles([e.deg for e in found]),
             "success": {"k": rate.k, "n": rate.n, "rate": round(rate.value, 4), "low": round(rate.low, 4),
                         "high": round(rate.high, 4)},
-            "time_ms": {"cpu_median": round(float(np.median(cpu_ms)), 2),
-                        "icp_wall_median": round(float(np.median(icp_ms)), 2)},
+            "time_ms": {f"{kind}_median": round(float(np.median(v)), 2) for kind, v in times_ms.items()},
             "errors": [None if e is None else [round(e.mm, 4), round(e.deg, 4)] for e in errors]}
 
 
@@ -118,19 +122,19 @@ def compute_delta_study(p: DeltaStudyParams = DELTA_STUDY, progress: bool = True
     localize(frames[0][0], [model])                          # warm-up: imports and caches out of the timing
     errors = {d: [] for d in p.deltas}
     false = dict.fromkeys(p.deltas, 0)
-    cpu = {d: [] for d in p.deltas}
-    icp = {d: [] for d in p.deltas}
+    times = {d: {"cpu": [], "wall": [], "icp_wall": []} for d in p.deltas}
     for frame, truth in tqdm(frames, desc="localizing", disable=not progress):
         for d in p.deltas:
             c0 = time.process_time()
             dets = localize(frame, [model], step_deg=d)
-            cpu[d].append(1e3 * (time.process_time() - c0))
-            icp[d].append(dets.timings_ms["icp"])
+            times[d]["cpu"].append(1e3 * (time.process_time() - c0))
+            times[d]["wall"].append(dets.timings_ms["total"])
+            times[d]["icp_wall"].append(dets.timings_ms["icp"])
             e, f = match_to_truth([x.X for x in dets], truth, model.symmetries, p.match_mm)
             errors[d] += e
             false[d] += f
-    rows = [summarize(d, len(in_plane_starts(np.zeros(3), d, surface.z_order)), errors[d], false[d], cpu[d],
-                      icp[d], p) for d in p.deltas]
+    rows = [summarize(d, len(in_plane_starts(np.zeros(3), d, surface.z_order)), errors[d], false[d], times[d], p)
+            for d in p.deltas]
     return {"settings": p.settings(), "frame": "world (W), errors against simulator truth",
             "units": {"translation": "mm", "rotation": "deg", "time": "ms"},
             "seeds": [seeds[0], seeds[-1]], "rows": rows, "seconds": round(time.perf_counter() - t0, 1)}
@@ -165,7 +169,7 @@ def delta_table(data: dict) -> str:
     """The study as Markdown: a row per Delta (the default starred)."""
     default = data["settings"]["default_step_deg"]
     head = ("| Delta [deg] | starts | t median / p95 [mm] | r median / p95 [deg] | success [95% CI] | "
-            "missed | false | CPU ms | ICP ms |\n|---|---|---|---|---|---|---|---|---|\n")
+            "missed | false | CPU ms | wall ms | ICP wall ms |\n|---|---|---|---|---|---|---|---|---|---|\n")
 
     def pair(q):
         return "-" if q["median"] is None else f"{q['median']:.2f} / {q['p95']:.2f}"
@@ -177,5 +181,5 @@ def delta_table(data: dict) -> str:
                      f"{pair(r['translation_mm'])} | {pair(r['rotation_deg'])} | "
                      f"{100 * s['rate']:.0f}% [{100 * s['low']:.0f}, {100 * s['high']:.0f}] ({s['k']}/{s['n']}) | "
                      f"{r['missed']} | {r['false']} | {r['time_ms']['cpu_median']:.1f} | "
-                     f"{r['time_ms']['icp_wall_median']:.1f} |")
+                     f"{r['time_ms']['wall_median']:.1f} | {r['time_ms']['icp_wall_median']:.1f} |")
     return head + "\n".join(lines) + "\n"

@@ -205,7 +205,8 @@ def delta_figure(study: dict, title: str = "Algorithm 1: the rotation step Delta
     """The Delta study (``delta_study.delta_study``) against Delta (deg, log scale; the number of ICP
     starts under each tick): translation (mm) and rotation (deg) error, median and 95th percentile, with
     the success thresholds; success rate with its 95% Wilson band; median time per localization (CPU
-    total, ICP stage wall clock). Algorithm 1's default Delta is marked."""
+    and wall clock of the whole localization, wall clock of its ICP stage). Algorithm 1's default Delta
+    is marked."""
     import matplotlib.pyplot as plt
     from matplotlib.ticker import FuncFormatter, LogLocator
 
@@ -232,9 +233,9 @@ def delta_figure(study: dict, title: str = "Algorithm 1: the rotation step Delta
     axes[2].fill_between(d, rate[:, 1], rate[:, 2], color="tab:purple", alpha=0.15, linewidth=0)
     axes[2].set_ylim(-3, 103)
     axes[2].set_ylabel(f"blocks within {s['success_mm']:g} mm and {s['success_deg']:g} deg [%]")
-    axes[3].plot(d, [r["time_ms"]["cpu_median"] for r in rows], "o-", color="tab:orange", label="CPU, whole localization")
-    axes[3].plot(d, [r["time_ms"]["icp_wall_median"] for r in rows], "s--", color="tab:orange", alpha=0.7,
-                 label="wall clock, ICP stage")
+    for kind, style, label in (("cpu", "o-", "CPU, whole localization"), ("wall", "s--", "wall clock, whole"),
+                               ("icp_wall", "^:", "wall clock, ICP stage")):
+        axes[3].plot(d, [r["time_ms"][f"{kind}_median"] for r in rows], style, color="tab:orange", label=label)
     axes[3].set_ylim(bottom=0)
     axes[3].set_ylabel("median time per localization [ms]")
     for ax, name in zip(axes, ("translation error", "rotation error", "success (95% Wilson band)", "time")):

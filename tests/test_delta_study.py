@@ -20,7 +20,7 @@ def test_the_default_delta_is_always_studied():
 
 def test_a_row_counts_misses_as_failures_and_percentiles_only_the_found():
     errors = [PoseError(1e-3, np.radians(1.0)), PoseError(4e-3, np.radians(6.0)), None, PoseError(2e-3, 0.0)]
-    row = ds.summarize(30.0, 6, errors, 1, [40.0, 50.0], [20.0, 30.0], ds.DELTA_STUDY)
+    row = ds.summarize(30.0, 6, errors, 1, {"cpu": [40.0, 50.0], "icp_wall": [20.0, 30.0]}, ds.DELTA_STUDY)
     assert (row["blocks"], row["found"], row["missed"], row["false"]) == (4, 3, 1, 1)
     assert row["success"]["k"] == 2 and row["success"]["n"] == 4            # 6 deg fails, the miss fails
     assert row["translation_mm"]["median"] == pytest.approx(2.0) and row["rotation_deg"]["median"] == pytest.approx(1.0)
