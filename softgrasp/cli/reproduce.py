@@ -114,8 +114,8 @@ ALL = ("scene", "repeatability", "delta", "noise", "complete")
 def add_parser(sub) -> None:
     p = sub.add_parser("reproduce", help="rebuild the experiments' results and figures",
                        description="Run the named experiment (or all of them) and write results to data/results "
-                                   "(or $SOFTGRASP_RESULTS_DIR) and figures to --out. Trials already in a results file are skipped: a killed "
-                                   "run resumes where it stopped.")
+                                   "(or $SOFTGRASP_RESULTS_DIR) and figures to --out. Trials already in a results "
+                                   "file are skipped: a killed run resumes where it stopped.")
     p.add_argument("--experiment", default="all", choices=[*EXPERIMENTS, "all"],
                    help=f"what to rebuild (all = {', '.join(ALL)}; the sweep runs only when named)")
     p.add_argument("--out", type=Path, default=None, help="figure folder (default: the repository's figures/)")
