@@ -1,0 +1,112 @@
+"""Pictures of one assembly trial stage by stage (the paper's Fig. 3b).
+
+``stage_strip`` runs one ``task.run_trial`` and keeps, after chosen stages, the mounted sensor's
+RGB frame cropped to a fixed window: the table stages share one window around both blocks (from
+table height to above the lift), the in-hand frame gets a window of the same size around the
+held block. The pictures draw their sensor noise from their own generator, so taking them never
+changes the trial. Windows are pixel rows and columns of the sensor image; noise is
+(x mm, y mm, theta deg) in the picked block's frame, as for ``run_trial``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .geometry import invert, transform_points
+from .params import GRASP, TABLE
+from .task import check_config, check_noise, check_scenario, run_trial
+
+#: Stages pictured, in trial order: (stage key, label). The key is the ``on_stage`` name, except
+#: "final_lift", the "lift" after the insertion (the grasp's own "lift" comes first); "inhand" is
+#: the frame Algorithm 2 ran on (HI, SI only), not a new rendering.
+STAGES = (("scene", "pre-grasp"), ("close", "grasp closed"), ("hold", "lifted"),
+          ("inhand", "in hand (IOL frame)"), ("carry", "above the other block"), ("insert", "inserted"),
+          ("final_lift", "final lift"))
+STAGE_LABELS = dict(STAGES)
+#: The pose noise of the paper's Fig. 4 trial (Sec. 3.1): x mm, y mm, theta deg.
+FIG4_NOISE = (-13.5, 0.6, -12.7)
+#: The crop: (rows, columns) of sensor pixels, about half the 640 x 480 image across.
+WINDOW_PX = (270, 360)
+#: Second seed word of the pictures' generator (the first is the trial's seed): their noise is
+#: repeatable yet never drawn from the trial's generators.
+PICTURE_STREAM = 3
+#: Height (m) above a lifted block's place that the table window frames too (the hand's palm).
+ACTION_ABOVE_LIFT = 0.12
+
+
+def project(points_W: np.ndarray, X_WC: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """(N, 2) pixel coordinates (u, v) of world points (N, 3) in a pinhole camera at X_WC, intrinsics K."""
+    p = transform_points(invert(X_WC), np.atleast_2d(points_W))
+    return p[:, :2] / p[:, 2:] * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]]
+
+
+def window_at(uv, shape: tuple[int, int], size: tuple[int, int] = WINDOW_PX) -> tuple[slice, slice]:
+    """Rows and columns of a ``size`` (rows, cols) window centred on pixel ``uv`` (u, v), moved
+    inside an image of ``shape`` (rows, cols) rather than cut by its edges."""
+    rows, cols = (min(s, n) for s, n in zip(size, shape))
+    u0 = int(np.clip(round(uv[0] - cols / 2), 0, shape[1] - cols))
+    v0 = int(np.clip(round(uv[1] - rows / 2), 0, shape[0] - rows))
+    return slice(v0, v0 + rows), slice(u0, u0 + cols)
+
+
+def table_window(block_positions_W, X_WC: np.ndarray, K: np.ndarray, shape: tuple[int, int],
+                 size: tuple[int, int] = WINDOW_PX) -> tuple[slice, slice]:
+    """The table stages' window: centred on the projected span of the blocks (world positions,
+    metres) from the table up to the hand above a lifted block (camera at X_WC, intrinsics K)."""
+    low = np.array(block_positions_W, dtype=float).reshape(-1, 3)
+    low[:, 2] = TABLE.top_height
+    high = low + [0.0, 0.0, GRASP.lift_height + ACTION_ABOVE_LIFT]
+    uv = project(np.vstack([low, high]), X_WC, K)
+    return window_at((uv.min(axis=0) + uv.max(axis=0)) / 2, shape, size)
+
+
+def _picture_hook(seed: int, stages: tuple[str, ...]):
+    """An ``on_stage`` hook and the dict (stage key -> cropped RGB) it fills."""
+    rng = np.random.default_rng([int(seed), PICTURE_STREAM])
+    shots: dict[str, np.ndarray] = {}
+    state = {"window": None, "carried": False}
+
+    def on_stage(stage: str, world) -> None:
+        state["carried"] |= stage == "carry"
+        key = "final_lift" if stage == "lift" and state["carried"] else stage
+        if key not in stages:
+            return
+        if key == "inhand":
+            ih = world.last_inhand
+            frame = ih.frame
+            rows, cols = window_at(project((ih.X_WE_fk @ ih.X_EO_est)[:3, 3], frame.X_WC, frame.K)[0],
+                                   frame.shape)
+        else:
+            frame = world.render(noise="kinect", rng=rng)
+            if state["window"] is None:   # framed once, on the blocks where they lie (pictures only)
+                state["window"] = table_window([world.X_WO(b)[:3, 3] for b in world.blocks],
+                                               frame.X_WC, frame.K, frame.shape)
+            rows, cols = state["window"]
+        shots[key] = frame.rgb[rows, cols].copy()
+
+    return on_stage, shots
+
+
+def check_stages(stages) -> tuple[str, ...]:
+    """Stage keys of ``STAGES`` in trial order, or a ValueError naming an unknown one."""
+    if stages is None:
+        return tuple(STAGE_LABELS)
+    stages = (stages,) if isinstance(stages, str) else tuple(stages)
+    unknown = [s for s in stages if s not in STAGE_LABELS]
+    if unknown:
+        raise ValueError(f"unknown stage {unknown[0]!r}: choose from {', '.join(STAGE_LABELS)}")
+    return tuple(s for s in STAGE_LABELS if s in stages)
+
+
+def stage_strip(config: str, seed: int, scenario: str = "noise", noise=None,
+                stages=None) -> tuple[dict, list[tuple[str, np.ndarray]]]:
+    """One ``run_trial`` and its pictures: the trial record and an ordered list of (stage label,
+    RGB uint8 crop of ``WINDOW_PX``) for the ``stages`` keys (default all of ``STAGES``) the trial
+    reached. Noise (x mm, y mm, theta deg) as for ``run_trial``; same arguments, same pictures."""
+    check_config(config)
+    check_scenario(scenario)
+    noise = check_noise(noise)
+    stages = check_stages(stages)
+    on_stage, shots = _picture_hook(seed, stages)
+    record = run_trial(config, seed, scenario, noise, on_stage=on_stage)
+    return record, [(STAGE_LABELS[k], shots[k]) for k in stages if k in shots]
