@@ -10,6 +10,8 @@ changes the trial. Windows are pixel rows and columns of the sensor image; noise
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from .geometry import invert, transform_points
@@ -110,3 +112,85 @@ def stage_strip(config: str, seed: int, scenario: str = "noise", noise=None,
     on_stage, shots = _picture_hook(seed, stages)
     record = run_trial(config, seed, scenario, noise, on_stage=on_stage)
     return record, [(STAGE_LABELS[k], shots[k]) for k in stages if k in shots]
+
+
+# --- Figures -----------------------------------------------------------------------------------
+
+
+def _error_text(err: dict | None) -> str:
+    return "-" if err is None else f"{err['mm']:.1f} mm, {err['deg']:.1f} deg"
+
+
+def describe_row(record: dict) -> str:
+    """A trial's strip label: configuration, noise, outcome, in-hand errors before / after IOL
+    (FK x planned grasp, then Algorithm 2, against the simulator; mm and deg)."""
+    n = record.get("noise")
+    noise = ("no noise" if n is None
+             else f"noise ({n['dx_mm']:+.1f} mm, {n['dy_mm']:+.1f} mm, {n['dtheta_deg']:+.1f} deg)")
+    after = _error_text(record["inhand_error_after"]) if check_config(record["config"])[1] else "no IOL"
+    return (f"{record['config']}, {noise}\n{record['outcome']} (grasp: {record['grasp_outcome']})\n"
+            f"in-hand error before {_error_text(record['inhand_error_before'])}\nafter {after}")
+
+
+#: Width (inches) of the row labels left of a strip figure.
+LABEL_IN = 2.2
+
+
+def plot_stage_strip(strips, width_in: float = 2.3):
+    """The strips of ``stage_strip`` (a list of (record, [(label, image)]) pairs) as one figure:
+    a row per trial (labelled by ``describe_row``), a column per stage of ``STAGES`` any trial
+    pictured; a stage a trial did not reach (or has no IOL for) is left blank and says so."""
+    import matplotlib.pyplot as plt
+
+    strips = list(strips)
+    if not strips:
+        raise ValueError("plot_stage_strip needs at least one strip")
+    shown = {label for _, images in strips for label, _ in images}
+    columns = [label for _, label in STAGES if label in shown]
+    aspect = WINDOW_PX[0] / WINDOW_PX[1]
+    fig, axes = plt.subplots(len(strips), len(columns), squeeze=False,
+                             figsize=(width_in * len(columns) + LABEL_IN, (width_in * aspect + 0.3) * len(strips)))
+    for row, (record, images) in zip(axes, strips):
+        by_label = dict(images)
+        for a, label in zip(row, columns):
+            a.set_xticks([])
+            a.set_yticks([])
+            for spine in a.spines.values():
+                spine.set_visible(False)
+            if label in by_label:
+                a.imshow(by_label[label])
+            else:
+                a.set_facecolor("#f2f2f2")
+                blank = "no IOL" if label == STAGE_LABELS["inhand"] and not check_config(record["config"])[1] \
+                    else "not reached"
+                a.text(0.5, 0.5, blank, ha="center", va="center", color="#777777", transform=a.transAxes)
+                a.set_box_aspect(aspect)
+        row[0].set_ylabel(describe_row(record), rotation=0, ha="right", va="center", fontsize=8, labelpad=8)
+    for a, label in zip(axes[0], columns):
+        a.set_title(label, fontsize=9)
+    fig.tight_layout(w_pad=0.3, h_pad=0.6)
+    return fig
+
+
+#: The configurations of the strips figure, one trial each (the paper's Fig. 4 rows).
+STRIP_CONFIGS = ("H", "HI", "S", "SI")
+STRIP_FIGURE = "fig3b_stage_strips"
+
+
+def save_stage_strips(out: Path, options=None, **_) -> list[Path]:
+    """One noise-scenario trial of each configuration (``options.configs``, a comma-separated
+    string, else ``STRIP_CONFIGS``) at seed 0 and the paper's Fig. 4 noise, drawn by
+    ``plot_stage_strip`` into ``out/fig3b_stage_strips.png`` and ``.pdf``; returns both paths.
+    Fits ``cli.reproduce.EXPERIMENTS``."""
+    import matplotlib.pyplot as plt
+
+    from .plots import save_figure
+
+    text = getattr(options, "configs", None)
+    configs = STRIP_CONFIGS if text is None else [c.strip() for c in text.split(",") if c.strip()]
+    for config in configs:
+        check_config(config)
+    fig = plot_stage_strip([stage_strip(config, 0, "noise", FIG4_NOISE) for config in configs])
+    png = save_figure(fig, STRIP_FIGURE, Path(out), pdf=True)
+    plt.close(fig)
+    return [png, png.with_suffix(".pdf")]

@@ -1,5 +1,7 @@
 """Stage strips (Fig. 3b pictures of one trial) and the notebook trial panel."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -48,3 +50,53 @@ def test_bad_input_is_named_before_any_simulation(args, word):
 def test_unknown_stage_is_named():
     with pytest.raises(ValueError, match="'grasp'"):
         stage_strip("H", 0, stages=("scene", "grasp"))
+
+
+def _as_config(strip, config, keep=None):
+    """A copy of a strip relabelled as another configuration (no new trial), keeping ``keep`` stages."""
+    record, images = strip
+    record = {**record, "config": config}
+    if not config.endswith("I"):
+        record["inhand_error_after"] = None
+    return record, [(label, img) for label, img in images if keep is None or label in keep]
+
+
+def test_plot_has_a_row_per_trial_and_says_why_a_cell_is_blank(si_strip):
+    import matplotlib.pyplot as plt
+
+    labels = [label for _, label in STAGES]
+    h_like = _as_config(si_strip, "H", keep=[lb for lb in labels if lb != explore.STAGE_LABELS["inhand"]])
+    short = _as_config(si_strip, "HI", keep=labels[:2])
+    fig = explore.plot_stage_strip([si_strip, h_like, short])
+    axes = np.array(fig.axes).reshape(3, len(STAGES))
+    assert [a.get_title() for a in axes[0]] == labels
+    assert "SI" in axes[0, 0].get_ylabel() and "assembly" in axes[0, 0].get_ylabel()
+    assert "after 0.7 mm" in axes[0, 0].get_ylabel()
+    assert "after no IOL" in axes[1, 0].get_ylabel()
+    assert [t.get_text() for t in axes[1, 3].texts] == ["no IOL"]
+    assert [t.get_text() for t in axes[2, 3].texts] == ["not reached"]
+    assert len(axes[0, 3].images) == 1
+    plt.close(fig)
+    with pytest.raises(ValueError, match="at least one"):
+        explore.plot_stage_strip([])
+
+
+def test_save_stage_strips_runs_the_fig4_trials_and_writes_png_and_pdf(si_strip, tmp_path, monkeypatch):
+    calls = []
+
+    def fake_strip(config, seed, scenario="noise", noise=None, stages=None):
+        calls.append((config, seed, scenario, noise))
+        return _as_config(si_strip, config)
+
+    monkeypatch.setattr(explore, "stage_strip", fake_strip)
+    paths = explore.save_stage_strips(tmp_path, options=None)
+    assert [p.name for p in paths] == ["fig3b_stage_strips.png", "fig3b_stage_strips.pdf"]
+    assert all(p.exists() and p.stat().st_size > 1000 for p in paths)
+    assert calls == [(c, 0, "noise", FIG4_NOISE) for c in ("H", "HI", "S", "SI")]
+
+
+def test_save_stage_strips_names_an_unknown_configuration_before_running():
+    from types import SimpleNamespace
+
+    with pytest.raises(ValueError, match="'XX'"):
+        explore.save_stage_strips(Path("/nonexistent"), options=SimpleNamespace(configs="H, XX"))
