@@ -121,15 +121,26 @@ def _error_text(err: dict | None) -> str:
     return "-" if err is None else f"{err['mm']:.1f} mm, {err['deg']:.1f} deg"
 
 
+def _noise_text(record: dict) -> str:
+    n = record["noise"]
+    return "none" if n is None else f"({n['dx_mm']:+.1f} mm, {n['dy_mm']:+.1f} mm, {n['dtheta_deg']:+.1f} deg)"
+
+
+def _uses_iol(record: dict) -> bool:
+    return check_config(record["config"])[1]
+
+
+def _after_text(record: dict) -> str:
+    """The in-hand error after IOL, or "no IOL" for H and S."""
+    return _error_text(record["inhand_error_after"]) if _uses_iol(record) else "no IOL"
+
+
 def describe_row(record: dict) -> str:
     """A trial's strip label: configuration, noise, outcome, in-hand errors before / after IOL
     (FK x planned grasp, then Algorithm 2, against the simulator; mm and deg)."""
-    n = record.get("noise")
-    noise = ("no noise" if n is None
-             else f"noise ({n['dx_mm']:+.1f} mm, {n['dy_mm']:+.1f} mm, {n['dtheta_deg']:+.1f} deg)")
-    after = _error_text(record["inhand_error_after"]) if check_config(record["config"])[1] else "no IOL"
-    return (f"{record['config']}, {noise}\n{record['outcome']} (grasp: {record['grasp_outcome']})\n"
-            f"in-hand error before {_error_text(record['inhand_error_before'])}\nafter {after}")
+    return (f"{record['config']}, noise {_noise_text(record)}\n{record['outcome']} "
+            f"(grasp: {record['grasp_outcome']})\n"
+            f"in-hand error before {_error_text(record['inhand_error_before'])}\nafter {_after_text(record)}")
 
 
 #: Width (inches) of the row labels left of a strip figure.
@@ -161,8 +172,7 @@ def plot_stage_strip(strips, width_in: float = 2.3):
                 a.imshow(by_label[label])
             else:
                 a.set_facecolor("#f2f2f2")
-                blank = "no IOL" if label == STAGE_LABELS["inhand"] and not check_config(record["config"])[1] \
-                    else "not reached"
+                blank = "no IOL" if label == STAGE_LABELS["inhand"] and not _uses_iol(record) else "not reached"
                 a.text(0.5, 0.5, blank, ha="center", va="center", color="#777777", transform=a.transAxes)
                 a.set_box_aspect(aspect)
         row[0].set_ylabel(describe_row(record), rotation=0, ha="right", va="center", fontsize=8, labelpad=8)
@@ -194,3 +204,90 @@ def save_stage_strips(out: Path, options=None, **_) -> list[Path]:
     png = save_figure(fig, STRIP_FIGURE, Path(out), pdf=True)
     plt.close(fig)
     return [png, png.with_suffix(".pdf")]
+
+
+# --- The notebook panel ------------------------------------------------------------------------
+
+
+def check_seed(seed) -> int:
+    """A trial seed as a non-negative int, or a ValueError naming it."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    return int(seed)
+
+
+def describe_trial(record: dict) -> str:
+    """What one trial did, in a few lines: outcome, grasp outcome, in-hand errors before / after
+    IOL (mm, deg, against the simulator), the trial's time (its stages; pictures not counted)."""
+    ms = record["timings_ms"]
+    stages_s = sum(v for k, v in ms.items() if k != "total") / 1e3
+    lines = [f"{record['config']}, seed {record['seed']}, {record['scenario']} scenario, noise {_noise_text(record)}",
+             f"outcome: {record['outcome']}    grasp outcome: {record['grasp_outcome']}",
+             f"in-hand error before IOL: {_error_text(record['inhand_error_before'])}    after: {_after_text(record)}",
+             f"trial time: {stages_s:.1f} s (pictures: {ms['total'] / 1e3 - stages_s:.1f} s more)"]
+    if record.get("reason"):
+        lines.append(f"reason: {record['reason']}")
+    return "\n".join(lines)
+
+
+def run_and_describe(config: str, seed: int, noise, stages=None):
+    """Run one noise-scenario trial with its stage strip: (``describe_trial`` text, strip figure).
+    Noise is (x mm, y mm, theta deg) in the picked block's frame."""
+    strip = stage_strip(config, check_seed(seed), "noise", noise, stages)
+    return describe_trial(strip[0]), plot_stage_strip([strip])
+
+
+#: Slider range of the panel's noise: +/- this many mm (x, y) and degrees (theta).
+PANEL_NOISE_RANGE = 40.0
+
+
+def _show(out, text: str, fig=None) -> None:
+    """Replace what the Output widget ``out`` shows by ``text`` and the figure (as a PNG)."""
+    import base64
+    import io
+
+    outputs = [{"output_type": "stream", "name": "stdout", "text": text + "\n"}]
+    if fig is not None:
+        import matplotlib.pyplot as plt
+
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+        plt.close(fig)
+        outputs.append({"output_type": "display_data", "metadata": {},
+                        "data": {"image/png": base64.b64encode(buf.getvalue()).decode("ascii"),
+                                 "text/plain": "<stage strip>"}})
+    out.outputs = tuple(outputs)
+
+
+def trial_panel(config: str = "SI", seed: int = 0, noise=FIG4_NOISE):
+    """An ipywidgets panel (a VBox) to run one noise-scenario trial: configuration, noise offset
+    sliders (x mm, y mm, theta deg in the picked block's frame), seed and a "Run trial" button;
+    the Output below shows ``run_and_describe``'s text and strip figure."""
+    import ipywidgets as w
+
+    from .task import CONFIGS
+
+    check_config(config)
+    noise = check_noise(noise) or (0.0, 0.0, 0.0)
+    lim = PANEL_NOISE_RANGE
+    config_box = w.Dropdown(options=list(CONFIGS), value=config, description="config")
+    sliders = [w.FloatSlider(value=float(np.clip(v, -lim, lim)), min=-lim, max=lim, step=0.5, description=name,
+                             continuous_update=False, readout_format=".1f")
+               for v, name in zip(noise, ("x [mm]", "y [mm]", "theta [deg]"))]
+    seed_box = w.BoundedIntText(value=check_seed(seed), min=0, max=2**31 - 1, description="seed")
+    button = w.Button(description="Run trial", button_style="primary", icon="play")
+    out = w.Output()
+
+    def on_click(_=None) -> None:
+        choice = (config_box.value, int(seed_box.value), tuple(s.value for s in sliders))
+        button.disabled = True
+        _show(out, f"running {choice[0]}, seed {choice[1]}, noise {choice[2]} ...")
+        try:
+            _show(out, *run_and_describe(*choice))
+        except ValueError as e:
+            _show(out, f"error: {e}")
+        finally:
+            button.disabled = False
+
+    button.on_click(on_click)
+    return w.VBox([w.HBox([config_box, seed_box, button]), w.HBox(sliders), out])

@@ -100,3 +100,67 @@ def test_save_stage_strips_names_an_unknown_configuration_before_running():
 
     with pytest.raises(ValueError, match="'XX'"):
         explore.save_stage_strips(Path("/nonexistent"), options=SimpleNamespace(configs="H, XX"))
+
+
+def test_run_and_describe_runs_one_trial_and_says_what_happened():
+    import matplotlib.pyplot as plt
+
+    text, fig = explore.run_and_describe("H", 0, (40.0, 0.0, 0.0), stages=("scene", "final_lift"))
+    assert "H, seed 0" in text and "(+40.0 mm, +0.0 mm, +0.0 deg)" in text
+    assert "outcome: grasp_only" in text and "grasp outcome: grasped" in text
+    assert "before IOL: " in text and "mm" in text and "after: no IOL" in text
+    assert "trial time: " in text
+    assert len(fig.axes) == 2
+    plt.close(fig)
+
+
+@pytest.mark.parametrize("args, word", [(("HS", 0, None), "'HS'"), (("H", -1, None), "seed"),
+                                        (("H", 0, "x"), "noise")])
+def test_run_and_describe_names_bad_input(args, word):
+    with pytest.raises(ValueError, match=word):
+        explore.run_and_describe(*args)
+
+
+def test_panel_builds_and_its_button_runs_the_chosen_trial(monkeypatch):
+    import ipywidgets as w
+
+    panel = explore.trial_panel()
+    assert isinstance(panel, w.VBox)
+    widgets = [c for box in panel.children if isinstance(box, w.HBox) for c in box.children]
+    config = next(c for c in widgets if isinstance(c, w.Dropdown))
+    sliders = [c for c in widgets if isinstance(c, w.FloatSlider)]
+    seed = next(c for c in widgets if isinstance(c, w.BoundedIntText))
+    button = next(c for c in widgets if isinstance(c, w.Button))
+    out = panel.children[-1]
+    assert list(config.options) == ["H", "HI", "S", "SI"] and button.description == "Run trial"
+    assert [s.value for s in sliders] == list(FIG4_NOISE) and all(s.min == -40 and s.max == 40 for s in sliders)
+
+    calls = []
+    monkeypatch.setattr(explore, "run_and_describe", lambda *a: calls.append(a) or ("outcome: assembly", None))
+    config.value, seed.value, sliders[0].value = "HI", 7, 12.5
+    button.click()
+    assert calls == [("HI", 7, (12.5, FIG4_NOISE[1], FIG4_NOISE[2]))]
+    assert out.outputs[0]["text"].startswith("outcome: assembly") and not button.disabled
+
+    monkeypatch.setattr(explore, "run_and_describe", lambda *a: explore.check_config("??"))
+    button.click()
+    assert "error: unknown config '??'" in out.outputs[0]["text"]
+
+
+def test_panel_rejects_a_bad_start():
+    with pytest.raises(ValueError, match="'Z'"):
+        explore.trial_panel("Z")
+
+
+def test_panel_output_shows_the_text_and_the_figure_as_png():
+    import base64
+
+    import ipywidgets as w
+    import matplotlib.pyplot as plt
+
+    out = w.Output()
+    fig, _ = plt.subplots(figsize=(1, 1))
+    explore._show(out, "outcome: assembly", fig)
+    text, image = out.outputs
+    assert text["text"] == "outcome: assembly\n"
+    assert base64.b64decode(image["data"]["image/png"]).startswith(b"\x89PNG")
