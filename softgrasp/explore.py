@@ -69,6 +69,10 @@ def _picture_hook(seed: int, stages: tuple[str, ...]):
     state = {"window": None, "carried": False}
 
     def on_stage(stage: str, world) -> None:
+        if stage == "scene":   # framed once, on the blocks where they lie (simulator truth: pictures only)
+            cam = world.camera
+            state["window"] = table_window([world.X_WO(b)[:3, 3] for b in world.blocks], cam.X_WC, cam.K,
+                                           (cam.intrinsics.height, cam.intrinsics.width))
         state["carried"] |= stage == "carry"
         key = "final_lift" if stage == "lift" and state["carried"] else stage
         if key not in stages:
@@ -80,13 +84,17 @@ def _picture_hook(seed: int, stages: tuple[str, ...]):
                                    frame.shape)
         else:
             frame = world.render(noise="kinect", rng=rng)
-            if state["window"] is None:   # framed once, on the blocks where they lie (pictures only)
-                state["window"] = table_window([world.X_WO(b)[:3, 3] for b in world.blocks],
-                                               frame.X_WC, frame.K, frame.shape)
             rows, cols = state["window"]
         shots[key] = frame.rgb[rows, cols].copy()
 
     return on_stage, shots
+
+
+def check_seed(seed) -> int:
+    """A trial seed as a non-negative int, or a ValueError naming it."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    return int(seed)
 
 
 def check_stages(stages) -> tuple[str, ...]:
@@ -107,6 +115,7 @@ def stage_strip(config: str, seed: int, scenario: str = "noise", noise=None,
     reached. Noise (x mm, y mm, theta deg) as for ``run_trial``; same arguments, same pictures."""
     check_config(config)
     check_scenario(scenario)
+    seed = check_seed(seed)
     noise = check_noise(noise)
     stages = check_stages(stages)
     on_stage, shots = _picture_hook(seed, stages)
@@ -209,22 +218,15 @@ def save_stage_strips(out: Path, options=None, **_) -> list[Path]:
 # --- The notebook panel ------------------------------------------------------------------------
 
 
-def check_seed(seed) -> int:
-    """A trial seed as a non-negative int, or a ValueError naming it."""
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    return int(seed)
-
-
 def describe_trial(record: dict) -> str:
     """What one trial did, in a few lines: outcome, grasp outcome, in-hand errors before / after
-    IOL (mm, deg, against the simulator), the trial's time (its stages; pictures not counted)."""
+    IOL (mm, deg, against the simulator), the trial's time (its stages, pictures not counted)."""
     ms = record["timings_ms"]
     stages_s = sum(v for k, v in ms.items() if k != "total") / 1e3
     lines = [f"{record['config']}, seed {record['seed']}, {record['scenario']} scenario, noise {_noise_text(record)}",
              f"outcome: {record['outcome']}    grasp outcome: {record['grasp_outcome']}",
              f"in-hand error before IOL: {_error_text(record['inhand_error_before'])}    after: {_after_text(record)}",
-             f"trial time: {stages_s:.1f} s (pictures: {ms['total'] / 1e3 - stages_s:.1f} s more)"]
+             f"trial time: {stages_s:.1f} s (wall time with the pictures: {ms['total'] / 1e3:.1f} s)"]
     if record.get("reason"):
         lines.append(f"reason: {record['reason']}")
     return "\n".join(lines)
@@ -233,7 +235,7 @@ def describe_trial(record: dict) -> str:
 def run_and_describe(config: str, seed: int, noise, stages=None):
     """Run one noise-scenario trial with its stage strip: (``describe_trial`` text, strip figure).
     Noise is (x mm, y mm, theta deg) in the picked block's frame."""
-    strip = stage_strip(config, check_seed(seed), "noise", noise, stages)
+    strip = stage_strip(config, seed, "noise", noise, stages)
     return describe_trial(strip[0]), plot_stage_strip([strip])
 
 

@@ -41,7 +41,8 @@ def test_window_stays_inside_the_image():
 
 
 @pytest.mark.parametrize("args, word", [(("X", 0), "'X'"), (("H", 0, "noise", (1.0, 2.0)), "noise"),
-                                        (("H", 0, "bogus"), "'bogus'")])
+                                        (("H", 0, "bogus"), "'bogus'"),
+                                        (("H", 1.5), "seed")])
 def test_bad_input_is_named_before_any_simulation(args, word):
     with pytest.raises(ValueError, match=word):
         stage_strip(*args)
