@@ -93,4 +93,5 @@ def test_the_delta_figure_builds_and_marks_the_default(tiny_study, tmp_path):
 def test_all_runs_the_delta_study():
     from softgrasp.cli.reproduce import ALL, EXPERIMENTS
 
-    assert ALL == ("scene", "repeatability", "delta", "noise", "complete") and "delta" in EXPERIMENTS
+    assert "delta" in ALL and "delta" in EXPERIMENTS
+    assert "sweep" not in ALL and "sweep" in EXPERIMENTS      # the sweep runs as its own command

@@ -87,6 +87,17 @@ def complete(out: Path, options=None, **_) -> list[Path]:
     return [results.path, table]
 
 
+def strips(out: Path, options=None, **_) -> list[Path]:
+    """Fig. 3b-like strips of sensor images of every stage, one trial of each configuration at the
+    paper's Fig. 4 noise: ``figures/fig3b_stage_strips.png/.pdf``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from ..explore import save_stage_strips
+
+    return save_stage_strips(out, options)
+
+
 def sweep(out: Path, options=None, **_) -> list[Path]:
     """Beyond the paper: the noise scenario at every noise level of ``params.AssemblyParams.sweep_*``
     (``data/results/sweep.csv``, draws in ``sweep_series.json``) and success against the level,
@@ -105,10 +116,10 @@ def sweep(out: Path, options=None, **_) -> list[Path]:
 
 #: Experiments by name. Each takes the output folder and the parsed options and returns the files it wrote.
 EXPERIMENTS = {"scene": scene_figure, "repeatability": repeatability, "delta": delta, "noise": noise,
-               "complete": complete, "sweep": sweep}
+               "complete": complete, "strips": strips, "sweep": sweep}
 #: What ``--experiment all`` runs, in order. The sweep (100 physics trials per configuration) is
 #: left out: it runs as its own command after ``all`` (see the Makefile's ``reproduce`` target).
-ALL = ("scene", "repeatability", "delta", "noise", "complete")
+ALL = ("scene", "repeatability", "delta", "noise", "complete", "strips")
 
 
 def add_parser(sub) -> None:
