@@ -56,18 +56,21 @@ def load_hand_classifier(hand_kind: str) -> HandClassifier:
 # --- Presenting the held block to the sensor ------------------------------------------------
 
 
-def present(world, X_EO: np.ndarray, wrist_turn: float = 0.0, distance: float | None = None) -> np.ndarray | None:
+def present(world, X_EO: np.ndarray, wrist_turn: float = 0.0, distance: float | None = None,
+            X_WE: np.ndarray | None = None) -> np.ndarray | None:
     """Move the hand (holding whatever it holds) to the present pose for in-hand pose X_EO, turned
-    by ``wrist_turn`` rad about E's z, with the physics running; returns the commanded X_WE, or None
-    (and the arm stays) when no IK solution reaches it. Of the two poses that differ by a half turn
-    of the hand, the one nearest the arm's joints is used."""
+    by ``wrist_turn`` rad about E's z, or to ``X_WE`` when given, with the physics running; returns
+    the commanded X_WE, or None (and the arm stays) when no IK solution reaches it. Of the two
+    present poses that differ by a half turn of the hand, the one nearest the arm's joints is used."""
     from .grasping import present_pose
 
     arm = world.arm
-    X_WE = present_pose(X_EO, world.camera.X_WC, distance) @ se3(rot_z(wrist_turn))
+    turns = (0.0, np.pi) if X_WE is None else (0.0,)
+    if X_WE is None:
+        X_WE = present_pose(X_EO, world.camera.X_WC, distance) @ se3(rot_z(wrist_turn))
     q0 = arm.measured_q()
     best = None
-    for a in (0.0, np.pi):
+    for a in turns:
         q = arm.ik(X_WE @ se3(rot_z(a)), q0)
         if q is not None and (best is None or np.abs(q - q0).sum() < np.abs(best[1] - q0).sum()):
             best = (X_WE @ se3(rot_z(a)), q)
@@ -121,12 +124,13 @@ class Presented:
 
 
 def present_and_render(world, block, X_EO_planned: np.ndarray, light: LightParams = LIGHT,
-                       rng: np.random.Generator | None = None) -> Presented:
+                       rng: np.random.Generator | None = None, X_WE: np.ndarray | None = None) -> Presented:
     """Move the grasped ``block`` before the sensor (the physics runs: it may shift in the hand) and
     render one noisy frame (noise from ``rng``, default the world's generator). Should the present
-    pose be out of reach, the frame is taken where the hand is (Algorithm 2 then reports why it fails)."""
+    pose be out of reach, the frame is taken where the hand is (Algorithm 2 then reports why it fails).
+    ``X_WE``: where to hold the hand for the frame (default: ``grasping.present_pose``)."""
     t0 = time.perf_counter()
-    present(world, X_EO_planned)
+    present(world, X_EO_planned, X_WE=X_WE)
     move_ms = (time.perf_counter() - t0) * 1e3
     frame = world.render(noise="kinect", rng=rng, light=light)
     return Presented(frame, world.arm.end_effector_pose(), world.X_WO(block), finger_truth(world, frame), move_ms)
@@ -156,15 +160,16 @@ def score_in_hand(presented: Presented, model, X_EO_planned: np.ndarray,
 
 
 def localize_grasped(world, block, X_EO_planned: np.ndarray, classifier: HandClassifier | None = None,
-                     X_WC: np.ndarray | None = None) -> InHandRecord:
+                     X_WC: np.ndarray | None = None, X_WE: np.ndarray | None = None) -> InHandRecord:
     """Move the grasped block before the sensor, render one noisy frame, run Algorithm 2 with the
     estimated calibration (``calibration.load_calibration``) unless ``X_WC`` is given, score it.
-    ``classifier`` None loads the trained one of the world's hand (``load_hand_classifier``)."""
+    ``classifier`` None loads the trained one of the world's hand (``load_hand_classifier``);
+    ``X_WE`` is where the hand is held for the frame (see ``present_and_render``)."""
     from .calibration import load_calibration
 
     classifier = load_hand_classifier(world.hand_kind) if classifier is None else classifier
     X_WC = load_calibration() if X_WC is None else np.asarray(X_WC, dtype=float)
-    presented = present_and_render(world, block, X_EO_planned)
+    presented = present_and_render(world, block, X_EO_planned, X_WE=X_WE)
     return score_in_hand(presented, block.model, X_EO_planned, classifier, X_WC)
 
 

@@ -46,6 +46,12 @@ class BrickDims:
     tube_inner_radius: float = 0.0048
     mass: float = 0.016             # kg, a Duplo 2x4 weighs about 15-17 g (kitchen-scale measurement)
     lateral_friction: float = 0.5   # ABS on ABS, static friction 0.4-0.5 (engineering tables)
+    # Bullet multiplies the two bodies' spinning-friction coefficients (m: torque about the contact
+    # normal per newton of normal force). The brick carries this factor so that a hand can set its
+    # pair coefficient (``SoftHandParams.spinning_friction``); brick on brick it gives 1e-6 m, the
+    # negligible patch of rigid ABS contacts (more, 1e-4 m, already keeps a brick 1.5 mm off from
+    # sliding onto the studs); the table keeps Bullet's 0.
+    spinning_factor: float = 0.001
 
     @property
     def wall_thickness_x(self) -> float:
@@ -233,6 +239,11 @@ class ArmParams:
     position_gain: float = 0.3
     velocity_gain: float = 1.0
     max_joint_speed: float = 1.5       # rad/s (Baxter's joints: 2.0-4.0 rad/s)
+    # Every move starts and ends on a trapezoidal velocity profile that reaches its cruise speed in
+    # ``ramp_time`` s, as joint trajectory controllers blend waypoints: 1.5 m/s^2 at the hand at the
+    # 0.3 m/s carry speed, gentle next to industrial arms' several m/s^2. A move that starts at full
+    # speed jerks a loosely held brick round in the hand.
+    ramp_time: float = 0.2
     # Kinematic error: a constant offset on every encoder, drawn per robot N(0, sigma^2).
     # Baxter's positional accuracy is a few millimetres (Rethink quotes +/-5 mm precision);
     # 0.1 deg per joint gives millimetres at the hand over the arm's 1 m reach.
@@ -298,6 +309,13 @@ class SoftHandParams:
     torque_per_kpa: float = 0.0025      # N m per kPa per joint -> 0.075 N m at full pressure
     inflate_time: float = 0.5           # s, the pressure ramps linearly (valve and line delay)
     lateral_friction: float = 1.2       # finger against ABS (pair coefficient)
+    # Torsional friction of the fingertip's contact patch (m, pair coefficient): a soft finger
+    # flattens into a patch of radius a, which resists twisting about the contact normal up to
+    # (2/3) mu a N (uniform pressure; the "soft finger" contact model of Ciocarlie, Lackner, Allen,
+    # "Soft finger model with adaptive contact geometry for grasping and manipulation tasks",
+    # World Haptics 2007). a = 5 mm for a 20 mm wide silicone finger pressed with about 0.5 N,
+    # mu = 1.2: 0.004 m. Without it the brick pivots freely about the axis through the fingertips.
+    spinning_friction: float = 0.004
     rgba: tuple[float, float, float, float] = (0.62, 0.32, 0.86, 1.0)   # violet tinted silicone
     palm_rgba: tuple[float, float, float, float] = (0.15, 0.15, 0.17, 1.0)
 
@@ -329,6 +347,10 @@ class HardGripperParams:
     max_force: float = 20.0             # N per finger
     close_speed: float = 0.10           # m/s per finger
     lateral_friction: float = 0.4       # finger against ABS (pair coefficient)
+    # Torsional friction of a jaw pressed flat on the brick's side (m, pair coefficient; the model of
+    # SoftHandParams.spinning_friction): the flat pad touches over about 20 x 11 mm, a = 7 mm,
+    # (2/3) mu a = 0.002 m with mu = 0.4. It resists the brick pivoting about the jaws' axis.
+    spinning_friction: float = 0.002
     rgba: tuple[float, float, float, float] = (0.20, 0.20, 0.22, 1.0)
 
     @property
@@ -386,6 +408,16 @@ class AssemblyParams:
     carry_speed: float = 0.30           # m/s of the hand carrying the brick
     insert_speed: float = 0.03          # m/s while inserting (slow, as a careful arm would)
     press_depth: float = 0.004          # m past the believed seated pose
+    # The descent is a guarded move, as insertions are done: it stops where the wrist force
+    # (``Arm.wrist_force``) has risen this much above its value in free air. In the simulation a
+    # brick seats without force (the clutch is a joint, ClutchParams) but slides a misaligned one
+    # over the studs only under some: 5 N, about the weight of half a kilogram.
+    contact_force_stop: float = 5.0     # N
+    # In-hand localization holds the brick this far (m) above its seat on the other brick, the
+    # fingers across the sensor's line of sight, not in front of the sensor: measured near where it
+    # is inserted, the arm's posture-dependent kinematic error nearly cancels. None: in front of the
+    # sensor (``ArmParams.present_distance``), as the finger classifier's training views are taken.
+    inspect_height: float | None = 0.10
     press_time: float = 0.2             # s held at the bottom before lifting
     hold_time: float = 0.5              # s held after the lift
     clutch_every: int = 4               # physics steps between clutch updates

@@ -71,8 +71,10 @@ def test_plot_has_a_row_per_trial_and_says_why_a_cell_is_blank(si_strip):
     fig = explore.plot_stage_strip([si_strip, h_like, short])
     axes = np.array(fig.axes).reshape(3, len(STAGES))
     assert [a.get_title() for a in axes[0]] == labels
-    assert "SI" in axes[0, 0].get_ylabel() and "assembly" in axes[0, 0].get_ylabel()
-    assert "after 0.7 mm" in axes[0, 0].get_ylabel()
+    record = si_strip[0]
+    label = axes[0, 0].get_ylabel()
+    assert "SI" in label and record["outcome"] in label
+    assert f"after {record['inhand_error_after']['mm']:.1f} mm" in label
     assert "after no IOL" in axes[1, 0].get_ylabel()
     assert [t.get_text() for t in axes[1, 3].texts] == ["no IOL"]
     assert [t.get_text() for t in axes[2, 3].texts] == ["not reached"]

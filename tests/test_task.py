@@ -25,14 +25,6 @@ def test_a_large_offset_without_in_hand_localization_fails_the_assembly():
     assert lower[2, 3] < 0.75 + 0.02               # the lower brick stayed on the table
 
 
-def test_a_brick_clutched_one_stud_over_is_not_the_assembly_asked_for():
-    # 15 mm along the brick's length: the gripper keeps that offset, the studs find the next tubes.
-    r = run_trial("H", 0, "noise", (15.0, 0.0, 0.0))
-    assert r["grasped"] and not r["assembled"] and r["outcome"] == "grasp_only"
-    assert r["stack_offset_mm"] == pytest.approx(1e3 * BRICK.pitch, abs=2.0)
-    assert "one stud" in r["reason"] or "wrong tubes" in r["reason"]
-
-
 def test_same_seed_and_noise_give_the_same_outcome_and_final_poses():
     a = run_trial("H", 4, "noise", (5.0, -4.0, 3.0))
     b = run_trial("H", 4, "noise", (5.0, -4.0, 3.0))

@@ -215,6 +215,9 @@ class Arm:
         self.joints = [names[n] for n in ARM_JOINTS]
         self.tool_link = links["tool"]
         self.flange_link = links["flange"]
+        # The wrist's force sensing (Baxter estimates its endpoint wrench from the joints' series
+        # elastic torques): the reaction of the fixed joint that carries the hand.
+        client.enableJointForceTorqueSensor(self.body, self.flange_link, True)
         cls = hand_class(hand)
         self.hand = cls(client, self.body) if hand_params is None else cls(client, self.body, hand_params)
         self.tool_length = self.hand.length
@@ -240,6 +243,10 @@ class Arm:
         """Encoder readings: true joint angles plus the offsets, radians."""
         q = np.array([s[0] for s in self.client.getJointStates(self.body, self.joints)])
         return q + self.joint_offsets
+
+    def wrist_force(self) -> np.ndarray:
+        """Force (3,) N the hand and what it holds exert on the wrist, in the flange frame."""
+        return np.array(self.client.getJointState(self.body, self.flange_link)[2][:3])
 
     def end_effector_pose(self) -> np.ndarray:
         """X_WE the robot believes: forward kinematics of the measured joint angles."""

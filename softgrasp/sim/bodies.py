@@ -126,5 +126,5 @@ def create_brick(client, model: Model, X_WO: np.ndarray, rgba, d: BrickDims = BR
     pos, quat = pose_to_pybullet(X_WO)
     body = client.createMultiBody(d.mass, col, vis, pos, quat,
                                   baseInertialFramePosition=model.centre_of_mass().tolist())
-    client.changeDynamics(body, -1, lateralFriction=d.lateral_friction)
+    client.changeDynamics(body, -1, lateralFriction=d.lateral_friction, spinningFriction=d.spinning_factor)
     return body

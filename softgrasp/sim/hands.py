@@ -123,10 +123,10 @@ def free_fingertip(kpa: float, p: SoftHandParams = SOFT_HAND) -> tuple[float, fl
     return float(seg * np.sin(angles).sum()), float(p.finger_length - seg * np.cos(angles).sum())
 
 
-def finger_friction(pair: float) -> float:
-    """The lateral friction to give a finger so that, against a brick, contacts get the pair's
-    coefficient ``pair``: Bullet multiplies the two bodies' coefficients."""
-    return pair / BRICK.lateral_friction
+def finger_friction(pair: float, brick: float = BRICK.lateral_friction) -> float:
+    """The friction coefficient to give a finger so that, against a brick whose own coefficient is
+    ``brick``, contacts get the pair's coefficient ``pair``: Bullet multiplies the two bodies' ones."""
+    return pair / brick
 
 
 def _joints_named(client, body: int, prefix: str) -> list[int]:
@@ -148,7 +148,8 @@ class _Hand:
         self.joints = _joints_named(client, body, "finger")
         self.finger_links = _links_named(client, body, "finger")
         for link in self.finger_links:
-            client.changeDynamics(body, link, lateralFriction=finger_friction(p.lateral_friction))
+            client.changeDynamics(body, link, lateralFriction=finger_friction(p.lateral_friction),
+                                  spinningFriction=finger_friction(p.spinning_friction, BRICK.spinning_factor))
 
     @property
     def length(self) -> float:

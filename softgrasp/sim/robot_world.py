@@ -74,18 +74,53 @@ class RobotWorld(TabletopScene):
         camera = self.camera.with_pose(look_at(eye, target))
         return camera.render(self.client, noise="none", rng=rng if rng is not None else np.random.default_rng(0))
 
-    def follow(self, path: list[np.ndarray], times: np.ndarray) -> None:
-        """Servo the arm along joint waypoints ``path`` reached at ``times`` (s from now, increasing),
-        linearly interpolated, with feed-forward joint speeds."""
+    def follow(self, path: list[np.ndarray], times: np.ndarray, stop=None, check_every: int = 4) -> bool:
+        """Servo the arm along joint waypoints ``path`` at the nominal arrival ``times`` (s, increasing:
+        constant cruise speed), re-timed so the move speeds up and slows down over
+        ``ArmParams.ramp_time`` (``trapezoid``); joint positions interpolated linearly, with
+        feed-forward joint speeds. A guarded move: ``stop()``, asked every ``check_every`` steps,
+        halts the arm where it is when it returns True. Returns whether the path ran to its end."""
         qs = np.asarray(path, dtype=float)
-        times = np.asarray(times, dtype=float)
-        n = int(np.ceil(times[-1] / self.dt))
+        tau = np.asarray(times, dtype=float)
+        duration = trapezoid_duration(tau[-1], self.arm_params.ramp_time)
+        n = max(1, int(np.ceil(duration / self.dt)))
         for k in range(1, n + 1):
-            t = min(k * self.dt, times[-1])
-            i = int(np.clip(np.searchsorted(times, t) - 1, 0, len(times) - 2))
-            span = times[i + 1] - times[i]
-            s = (t - times[i]) / span
-            q = qs[i] + s * (qs[i + 1] - qs[i])
-            self.arm.command(q, (qs[i + 1] - qs[i]) / span if k < n else None)
+            s, rate = trapezoid(min(k * self.dt, duration), tau[-1], self.arm_params.ramp_time)
+            i = int(np.clip(np.searchsorted(tau, s) - 1, 0, len(tau) - 2))
+            span = tau[i + 1] - tau[i]
+            dq = (qs[i + 1] - qs[i]) / span
+            self.arm.command(qs[i] + (s - tau[i]) * dq, dq * rate if k < n else None)
             self.step()
+            if stop is not None and k % check_every == 0 and stop():
+                self.arm.command(self.arm.measured_q())
+                return False
         self.arm.command(qs[-1])
+        return True
+
+
+def trapezoid_duration(nominal: float, ramp: float) -> float:
+    """Duration (s) of a move of ``nominal`` s at cruise speed once it ramps up and down over
+    ``ramp`` s (a triangle, below cruise speed, when the move is shorter than the ramp)."""
+    if nominal <= 0.0:
+        return 0.0
+    if ramp <= 0.0:
+        return nominal
+    peak = min(1.0, np.sqrt(nominal / ramp))
+    return peak * ramp + nominal / peak
+
+
+def trapezoid(t: float, nominal: float, ramp: float) -> tuple[float, float]:
+    """Progress at time t (s) of a trapezoidal-profile move, in nominal seconds (0 .. ``nominal``),
+    and its rate (nominal seconds per second, 1 at cruise speed)."""
+    total = trapezoid_duration(nominal, ramp)
+    if ramp <= 0.0 or nominal <= 0.0:
+        return min(t, nominal), 1.0
+    peak = min(1.0, np.sqrt(nominal / ramp))
+    t_acc = peak * ramp
+    t = float(np.clip(t, 0.0, total))
+    if t < t_acc:
+        return t * t / (2 * ramp), t / ramp
+    if t <= total - t_acc:
+        return peak * t_acc / 2 + peak * (t - t_acc), peak
+    u = total - t
+    return nominal - u * u / (2 * ramp), u / ramp
