@@ -43,18 +43,16 @@ def grasp_poses(model: Model, hand: str, p: GraspParams = GRASP) -> list[np.ndar
     return [X, se3(rot_z(np.pi)) @ X]
 
 
-def present_pose(X_EO: np.ndarray, X_WC: np.ndarray, distance: float | None = None,
-                 at=None) -> np.ndarray:
-    """X_WE holding a grasped block (in-hand pose X_EO) with its origin at world point ``at`` (m), or,
-    by default, ``distance`` m in front of the camera X_WC on its optical axis: the hand points
-    down, its closing direction (E's x) across the camera's line of sight, so the finger pairs flank
-    the block left and right in the image (in-hand localization, Alg. 2)."""
+def present_pose(X_EO: np.ndarray, X_WC: np.ndarray, distance: float | None = None) -> np.ndarray:
+    """X_WE holding a grasped block (in-hand pose X_EO) ``distance`` m in front of the camera X_WC,
+    on its optical axis: the hand points down, its closing direction (E's x) across the view, so
+    the finger pairs flank the block left and right in the image (in-hand localization, Alg. 2)."""
     from .params import ARM
 
     distance = ARM.present_distance if distance is None else distance
-    eye = X_WC[:3, 3]
-    p_WO = eye + distance * X_WC[:3, 2] if at is None else np.asarray(at, dtype=float)
-    x = np.cross(p_WO - eye, [0.0, 0.0, 1.0])
+    optical = X_WC[:3, 2]
+    p_WO = X_WC[:3, 3] + distance * optical
+    x = np.cross(optical, [0.0, 0.0, 1.0])
     x /= np.linalg.norm(x)
     z = np.array([0.0, 0.0, -1.0])
     R_WE = np.column_stack([x, np.cross(z, x), z])

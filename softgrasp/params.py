@@ -413,10 +413,12 @@ class AssemblyParams:
     # brick seats without force (the clutch is a joint, ClutchParams) but slides a misaligned one
     # over the studs only under some: 5 N, about the weight of half a kilogram.
     contact_force_stop: float = 5.0     # N
-    # In-hand localization holds the brick this far (m) above its seat on the other brick, the
-    # fingers across the sensor's line of sight, not in front of the sensor: measured near where it
-    # is inserted, the arm's posture-dependent kinematic error nearly cancels. None: in front of the
-    # sensor (``ArmParams.present_distance``), as the finger classifier's training views are taken.
+    # In-hand localization holds the brick in its insertion posture, this far (m) above where the
+    # descent starts, not in front of the sensor: only a straight descent separates measuring from
+    # inserting, so the arm's posture-dependent kinematic error cancels and the brick has no long
+    # move in which to shift in the hand (turning the hand 77 deg after the measurement tilted it
+    # 3 deg in the hard jaws). None: in front of the sensor (``ArmParams.present_distance``), as
+    # the finger classifier's training views are taken.
     inspect_height: float | None = 0.10
     press_time: float = 0.2             # s held at the bottom before lifting
     hold_time: float = 0.5              # s held after the lift

@@ -272,7 +272,7 @@ def run_trial(config: str, seed: int, scenario: str = "noise", noise=None, gui: 
     the grasp's stages ("plan", "approach", "descend", "close", "lift", "hold"), "inhand" (HI, SI;
     ``world.last_inhand`` then holds the ``InHandRecord``), "carry", "insert", "lift"."""
     from .calibration import load_calibration
-    from .grasping import _bottom_height, execute_grasp, on_table, present_pose
+    from .grasping import _bottom_height, execute_grasp, on_table
 
     hand, iol = check_config(config)
     check_scenario(scenario)
@@ -335,8 +335,8 @@ def run_trial(config: str, seed: int, scenario: str = "noise", noise=None, gui: 
         X_EO = grasp.X_EO_planned
         # In-hand localization (Algorithm 2).
         if iol:
-            X_WE_inspect = None if p.inspect_height is None else present_pose(
-                X_EO, X_WC, at=X_other[:3, 3] + (0.0, 0.0, BRICK.height + p.inspect_height))
+            X_WE_inspect = None if p.inspect_height is None else (
+                se3(None, (0.0, 0.0, p.insert_clearance + p.inspect_height)) @ insertion_pose(world, X_EO, X_other))
             ih = localize_grasped(world, block, X_EO, X_WC=X_WC, X_WE=X_WE_inspect)
             world.last_inhand = ih
             lap("inhand", "inhand")
