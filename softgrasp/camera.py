@@ -363,6 +363,12 @@ class RgbdCamera:
         return replace(self, X_WC=np.asarray(X_WC, dtype=float))
 
 
+def project(points_W: np.ndarray, X_WC: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """(N, 2) pixel coordinates (u, v) of world points (N, 3) in a pinhole camera at X_WC, intrinsics K."""
+    p = transform_points(invert(X_WC), np.atleast_2d(points_W))
+    return p[:, :2] / p[:, 2:] * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]]
+
+
 def frame_points_world(depth: np.ndarray, K: np.ndarray, X_WC: np.ndarray) -> np.ndarray:
     """Valid depth readings as (N, 3) world-frame points."""
     return transform_points(X_WC, deproject(depth, K))

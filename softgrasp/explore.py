@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .geometry import invert, transform_points
+from .camera import project
 from .params import GRASP, TABLE
 from .task import check_config, check_noise, check_scenario, run_trial
 
@@ -34,12 +34,6 @@ WINDOW_PX = (270, 360)
 PICTURE_STREAM = 3
 #: Height (m) above a lifted block's place that the table window frames too (the hand's palm).
 ACTION_ABOVE_LIFT = 0.12
-
-
-def project(points_W: np.ndarray, X_WC: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """(N, 2) pixel coordinates (u, v) of world points (N, 3) in a pinhole camera at X_WC, intrinsics K."""
-    p = transform_points(invert(X_WC), np.atleast_2d(points_W))
-    return p[:, :2] / p[:, 2:] * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]]
 
 
 def window_at(uv, shape: tuple[int, int], size: tuple[int, int] = WINDOW_PX) -> tuple[slice, slice]:

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .camera import project
 from .geometry import PoseError, invert, pose_error, rot_z, se3, transform_points
 from .io import Frame
 from .params import LIGHT, SENSOR, LightParams
@@ -247,8 +248,7 @@ def block_exclusion(shape: tuple[int, int], K: np.ndarray, model, X_WO_belief: n
     projected at the believed pose (FK x planned grasp), their convex hull grown by ``margin_px``."""
     import cv2
 
-    p = transform_points(invert(X_WC) @ X_WO_belief, model.vertices)
-    uv = (p[:, :2] / p[:, 2:]) * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]]
+    uv = project(transform_points(X_WO_belief, model.vertices), X_WC, K)
     mask = np.zeros(shape, np.uint8)
     cv2.fillConvexPoly(mask, cv2.convexHull(np.round(uv).astype(np.int32)), 1)
     k = np.ones((2 * margin_px + 1,) * 2, np.uint8)
@@ -405,9 +405,7 @@ def surface_normals(depth: np.ndarray, K: np.ndarray) -> np.ndarray:
 
 def window(frame: Frame, X_WO: np.ndarray, X_WC: np.ndarray, half_px: int = 90) -> tuple[slice, slice]:
     """Image rows and columns within ``half_px`` of where the object's origin projects."""
-    p = transform_points(invert(X_WC) @ X_WO, np.zeros((1, 3)))[0]
-    K = frame.K
-    u, v = K[0, 0] * p[0] / p[2] + K[0, 2], K[1, 1] * p[1] / p[2] + K[1, 2]
+    u, v = project(X_WO[:3, 3], X_WC, frame.K)[0]
     H, W = frame.shape
     u0, v0 = int(np.clip(u - half_px, 0, W - 1)), int(np.clip(v - half_px, 0, H - 1))
     return slice(v0, min(H, v0 + 2 * half_px)), slice(u0, min(W, u0 + 2 * half_px))

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry import invert, transform_points
+from ..camera import project
+from ..geometry import transform_points
 
 
 def feature_edges(vertices: np.ndarray, triangles: np.ndarray, min_angle_deg: float = 30.0) -> np.ndarray:
@@ -40,8 +41,7 @@ def draw_wireframe(ax, model, X_RO: np.ndarray, X_RC: np.ndarray, K: np.ndarray,
     from matplotlib.collections import LineCollection
 
     edges = feature_edges(model.vertices, model.triangles)
-    p = transform_points(invert(X_RC) @ X_RO, model.vertices)
-    uv = (p[:, :2] / p[:, 2:]) * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]]
+    uv = project(transform_points(X_RO, model.vertices), X_RC, K)
     ax.add_collection(LineCollection(uv[edges], colors=color, linewidths=lw))
 
 

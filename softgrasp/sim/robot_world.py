@@ -8,6 +8,7 @@ simulation steps; the hand's controller runs before every step. Poses are world 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -77,15 +78,15 @@ class RobotWorld(TabletopScene):
     def follow(self, path: list[np.ndarray], times: np.ndarray, stop=None, check_every: int = 4) -> bool:
         """Servo the arm along joint waypoints ``path`` at the nominal arrival ``times`` (s, increasing:
         constant cruise speed), re-timed so the move speeds up and slows down over
-        ``ArmParams.ramp_time`` (``trapezoid``); joint positions interpolated linearly, with
+        ``ArmParams.ramp_time`` (``Trapezoid``); joint positions interpolated linearly, with
         feed-forward joint speeds. A guarded move: ``stop()``, asked every ``check_every`` steps,
         halts the arm where it is when it returns True. Returns whether the path ran to its end."""
         qs = np.asarray(path, dtype=float)
         tau = np.asarray(times, dtype=float)
-        duration = trapezoid_duration(tau[-1], self.arm_params.ramp_time)
-        n = max(1, int(np.ceil(duration / self.dt)))
+        profile = Trapezoid(float(tau[-1]), self.arm_params.ramp_time)
+        n = max(1, int(np.ceil(profile.duration / self.dt)))
         for k in range(1, n + 1):
-            s, rate = trapezoid(min(k * self.dt, duration), tau[-1], self.arm_params.ramp_time)
+            s, rate = profile.at(min(k * self.dt, profile.duration))
             i = int(np.clip(np.searchsorted(tau, s) - 1, 0, len(tau) - 2))
             span = tau[i + 1] - tau[i]
             dq = (qs[i + 1] - qs[i]) / span
@@ -98,29 +99,37 @@ class RobotWorld(TabletopScene):
         return True
 
 
-def trapezoid_duration(nominal: float, ramp: float) -> float:
-    """Duration (s) of a move of ``nominal`` s at cruise speed once it ramps up and down over
+@dataclass(frozen=True)
+class Trapezoid:
+    """A trapezoidal-profile move of ``nominal`` s at cruise speed that ramps up and down over
     ``ramp`` s (a triangle, below cruise speed, when the move is shorter than the ramp)."""
-    if nominal <= 0.0:
-        return 0.0
-    if ramp <= 0.0:
-        return nominal
-    peak = min(1.0, np.sqrt(nominal / ramp))
-    return peak * ramp + nominal / peak
 
+    nominal: float
+    ramp: float
 
-def trapezoid(t: float, nominal: float, ramp: float) -> tuple[float, float]:
-    """Progress at time t (s) of a trapezoidal-profile move, in nominal seconds (0 .. ``nominal``),
-    and its rate (nominal seconds per second, 1 at cruise speed)."""
-    total = trapezoid_duration(nominal, ramp)
-    if ramp <= 0.0 or nominal <= 0.0:
-        return min(t, nominal), 1.0
-    peak = min(1.0, np.sqrt(nominal / ramp))
-    t_acc = peak * ramp
-    t = float(np.clip(t, 0.0, total))
-    if t < t_acc:
-        return t * t / (2 * ramp), t / ramp
-    if t <= total - t_acc:
-        return peak * t_acc / 2 + peak * (t - t_acc), peak
-    u = total - t
-    return nominal - u * u / (2 * ramp), u / ramp
+    @property
+    def peak(self) -> float:
+        """Top speed as a fraction of the cruise speed."""
+        return min(1.0, float(np.sqrt(self.nominal / self.ramp))) if self.ramp > 0 and self.nominal > 0 else 1.0
+
+    @property
+    def duration(self) -> float:
+        """Duration of the move, s."""
+        if self.nominal <= 0.0:
+            return 0.0
+        return self.peak * self.ramp + self.nominal / self.peak
+
+    def at(self, t: float) -> tuple[float, float]:
+        """Progress at time t (s), in nominal seconds (0 .. ``nominal``), and its rate (nominal
+        seconds per second, 1 at cruise speed)."""
+        if self.ramp <= 0.0 or self.nominal <= 0.0:
+            return min(t, self.nominal), 1.0
+        peak, total = self.peak, self.duration
+        t_acc = peak * self.ramp
+        t = float(np.clip(t, 0.0, total))
+        if t < t_acc:
+            return t * t / (2 * self.ramp), t / self.ramp
+        if t <= total - t_acc:
+            return peak * t_acc / 2 + peak * (t - t_acc), peak
+        u = total - t
+        return self.nominal - u * u / (2 * self.ramp), u / self.ramp
