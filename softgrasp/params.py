@@ -51,7 +51,7 @@ class BrickDims:
     # pair coefficient (``SoftHandParams.spinning_friction``); brick on brick it gives 1e-6 m, the
     # negligible patch of rigid ABS contacts (more, 1e-4 m, already keeps a brick 1.5 mm off from
     # sliding onto the studs); the table keeps Bullet's 0.
-    spinning_factor: float = 0.001
+    spinning_factor: float = 1e-6
 
     @property
     def wall_thickness_x(self) -> float:
@@ -274,60 +274,80 @@ class ArmParams:
 @dataclass(frozen=True)
 class SoftHandParams:
     """Four pneumatic PneuNets-style fingers below a palm, in two facing pairs, as a
-    pseudo-rigid-body model.
-
-    Each finger is a chain of ``n_segments`` rigid links joined by passive revolute joints
-    (spring k, damper c) bent by a pressure torque tau = ``torque_per_kpa`` * p on every
-    joint (the SoMo framework's model: Graule, Teeple et al., "SoMo: Fast and accurate
+    pseudo-rigid-body model (the SoMo framework's: Graule, Teeple et al., "SoMo: Fast and accurate
     simulations of continuum robots in complex environments", IROS 2021).
-    Opposing fingertips 130 mm apart when open (the paper, Fig. 3c, which measures one opening
-    for both hands: across facing fingers). The paper's hand is built from the modular fingers of
-    Homberg et al., "Haptic identification of objects using a modular soft robotic gripper",
-    IROS 2015 (its ref. [2]); 20 mm wide, 12 mm thick fingers here, 140 mm long so that tips
-    curling in from 130 mm apart meet the 32 mm wide brick below its top edge (with 100 mm
-    fingers they rise over it). Four fingers spread around the palm at 90 degrees were tried
-    first: the fingers at the brick's ends curled under its corners and rolled it out.
-    Free bending at full pressure: n_segments * tau / k = 4 * 0.3 rad = 69 deg; blocked tip
-    force of the straight finger tau / L = 0.5 N (Mosadegh et al., "Pneumatic networks for soft
-    robotics that actuate rapidly", Adv. Funct. Mater. 2014: about 1 N at 45 kPa). The full
-    pressure is the gentlest that closes on the 2x4 brick with margin: at 20 kPa the fingers do
-    not reach its sides; from 35 kPa on, the curling distal segments roll it in the hand by
-    about 35 deg even without pose noise (measured on noise draws like bench_grasp.py's).
-    Silicone elastomers (Ecoflex, Dragon Skin) grip smooth plastics with static friction
-    coefficients of 1-2; 1.2 here (a pair coefficient: the hand converts it for Bullet, which
-    multiplies the two bodies' coefficients).
+
+    Each finger is a chain of ``n_segments`` rigid box links. Every segment hangs on two passive
+    revolute joints: one bending in the finger's plane (the pressure bends it) and one across it
+    (off-axis, ``lateral_ratio`` times stiffer), as SoMo's finger definitions do. Springs, dampers
+    and the pressure torque tau = ``torque_per_kpa`` * p act on every bending joint.
+
+    Calibration (component facts, never the experiments' tables):
+    - geometry, mass and tip stiffness: SoMo's calibrated finger (examples/.../finger_def.yaml,
+      after Abondance, Teeple, Wood, "A dexterous soft robotic hand for delicate in-hand
+      manipulation", RA-L 2020): 100 mm long, 10 segments of 23 x 17 x 10 mm and 2.94 g, tip
+      stiffness 6.1 N/m in the bending plane and 29 N/m across it (off-axis joint 4.7x stiffer).
+      The joint stiffness follows from the tip stiffness of the straight chain, exactly:
+      k = K_tip * l^2 * n (n + 1) (2 n + 1) / 6 with l = L / n.
+    - pressure torque: the same finger's blocked tip force, 0.75 N at 100 kPa. A chain whose tip is
+      held still pushes F = 3 tau / (l (2 n + 1)), so tau/kPa = F/kPa * l (2 n + 1) / 3.
+    - the full pressure is the one at which free fingertips reach the hand's axis: a closing hand
+      squeezes whatever it meets with that much curl left in hand (``benchmarks/bench_hands.py``).
+    The paper's hand is built from the modular fingers of Homberg et al., "Haptic identification of
+    objects using a modular soft robotic gripper", IROS 2015 (its ref. [2]); the paper's Fig. 3c
+    gives the opening, 130 mm between facing fingers (here between their inner faces, open).
+
+    Contact: silicone on ABS, static friction 1.2 (silicone elastomers grip smooth plastics at 1-2),
+    a pair coefficient (``sim.contact`` converts it for Bullet). The pad is compliant: no value is
+    published, so its stiffness is chosen by the flat-punch estimate k = 2 E a of an elastomer skin
+    (E about 0.3 MPa, Dragon Skin / Elastosil class) over a patch of radius a = 5 mm: 3e3 N/m, which
+    makes contact patches of millimetres (0.2-0.3 mm deep at the grip's 0.5-1 N). Torsion of that
+    patch: (2/3) mu a (uniform pressure; Ciocarlie, Lackner, Allen, "Soft finger model with adaptive
+    contact geometry", World Haptics 2007) = 0.004 m.
+
+    Palm post: a rigid column under the palm, ending ``post_bottom_above_E`` above E, on the hand's
+    axis. It is the third contact that stops the brick swinging about its long axis between the
+    fingertips (the fingertips pull the brick up against it). Its real counterpart is the hub the
+    four finger mounts are screwed to, extended downwards by a printed stand-off with a rubber foot;
+    the paper's Fig. 1b shows no such part, so it is an addition of this model (see ``bench_hands``).
     Hand frame E: on the hand's axis at the level of the open fingertips, z along the fingers
     (away from the palm), x across the two finger pairs; the flange F is ``length`` above E.
     """
 
     n_fingers: int = 4  # two facing pairs (fingers 0, 1 at +x of E; 2, 3 at -x)
     pair_spacing: float = 0.035  # m between the axes of the two fingers of a pair (along E's y)
-    n_segments: int = 4
-    finger_length: float = 0.140
-    finger_width: float = 0.020
-    finger_thickness: float = 0.012
-    finger_mass: float = 0.025  # kg (silicone, density about 1.1 g/cm^3)
-    open_span: float = 0.130  # distance between opposing fingertips' inner faces, open
+    n_segments: int = 10  # SoMo: 10 segments per actuator
+    finger_length: float = 0.100  # m, SoMo's calibrated finger
+    finger_width: float = 0.023  # m across the bending plane (SoMo: 0.46 / 20)
+    finger_thickness: float = 0.017  # m in the bending plane (SoMo: 0.34 / 20)
+    finger_mass: float = 0.0294  # kg, 10 x 2.94 g (SoMo)
+    open_span: float = 0.130  # m between opposing fingertips' inner faces, open (paper Fig. 3c)
     palm_radius: float = 0.080
     palm_height: float = 0.030
     palm_mass: float = 0.30
-    stiffness: float = 0.25  # N m / rad per joint
-    damping: float = 0.0015  # N m s / rad per joint: damping ratio about 0.5
-    # Rotational inertia added to each segment (kg m^2, all axes; "armature" as in
-    # MuJoCo): the explicit spring-damper is stable only while sqrt(k / I) * dt < 2 for the
-    # chain's fastest mode; a bare 6 g segment (4e-7 kg m^2) is not at dt = 1/480 s, 1e-5 is.
-    armature: float = 1e-5
-    max_pressure_kpa: float = 30.0
-    torque_per_kpa: float = 0.0025  # N m per kPa per joint -> 0.075 N m at full pressure
+    tip_stiffness_bend: float = 6.1  # N/m at the tip, in the bending plane (SoMo / Abondance 2020)
+    tip_stiffness_lateral: float = 29.0  # N/m at the tip, across it (same source)
+    blocked_force: float = 0.75  # N at the straight finger's tip at ``blocked_force_kpa``
+    blocked_force_kpa: float = 100.0
+    # Damping ratio of the slowest bending mode; joint damping c = 2 zeta sqrt(k I_chain).
+    damping_ratio: float = 0.7
+    # Rotational inertia added to every segment (kg m^2, all axes; "armature" as in MuJoCo): an
+    # explicit spring on a 3 g, 10 mm segment is stable only while sqrt(k / I) dt < 2; with the
+    # off-axis joint's 1.1 N m/rad, 1.2e-5 keeps sqrt(k / I) dt at 1.3 at pybullet's default 1/240 s
+    # step (0.15 at 0.5 ms). It slows the fingers' fastest modes and leaves statics untouched.
+    armature: float = 1.2e-5
+    max_pressure_kpa: float = 74.0  # free fingertips reach the hand's axis (see the docstring)
     inflate_time: float = 0.5  # s, the pressure ramps linearly (valve and line delay)
     lateral_friction: float = 1.2  # finger against ABS (pair coefficient)
-    # Torsional friction of the fingertip's contact patch (m, pair coefficient): a soft finger
-    # flattens into a patch of radius a, which resists twisting about the contact normal up to
-    # (2/3) mu a N (uniform pressure; the "soft finger" contact model of Ciocarlie, Lackner, Allen,
-    # "Soft finger model with adaptive contact geometry for grasping and manipulation tasks",
-    # World Haptics 2007). a = 5 mm for a 20 mm wide silicone finger pressed with about 0.5 N,
-    # mu = 1.2: 0.004 m. Without it the brick pivots freely about the axis through the fingertips.
-    spinning_friction: float = 0.004
+    spinning_friction: float = 0.004  # m, (2/3) mu a of the pad's patch, pair coefficient
+    pad_stiffness: float = 3000.0  # N/m, contact stiffness of a finger segment's pad
+    pad_damping_ratio: float = 1.0  # of the pad spring against the brick's mass
+    post_size: tuple[float, float] = (
+        0.024,
+        0.040,
+    )  # m along E's x, y; inside the stud field's 32 x 64
+    post_bottom_above_E: float = 0.0241  # m: the post's foot 1 mm above the stud tops when the 25 kPa pre-shaped tips stand 2 mm above the table
+    post_friction: float = 0.8  # rubber foot on ABS (pair coefficient)
     rgba: tuple[float, float, float, float] = (0.62, 0.32, 0.86, 1.0)  # violet tinted silicone
     palm_rgba: tuple[float, float, float, float] = (0.15, 0.15, 0.17, 1.0)
 
@@ -336,38 +356,104 @@ class SoftHandParams:
         """Flange to E (palm plus fingers), metres."""
         return self.palm_height + self.finger_length
 
+    @property
+    def segment_length(self) -> float:
+        return self.finger_length / self.n_segments
+
+    def _chain(self) -> float:
+        n, l = self.n_segments, self.segment_length
+        return l * l * n * (n + 1) * (2 * n + 1) / 6
+
+    @property
+    def stiffness(self) -> float:
+        """Bending joint stiffness, N m/rad, from the tip stiffness of the straight finger."""
+        return self.tip_stiffness_bend * self._chain()
+
+    @property
+    def lateral_stiffness(self) -> float:
+        """Off-axis joint stiffness, N m/rad."""
+        return self.tip_stiffness_lateral * self._chain()
+
+    @property
+    def lateral_ratio(self) -> float:
+        return self.lateral_stiffness / self.stiffness
+
+    @property
+    def torque_per_kpa(self) -> float:
+        """N m per kPa on every bending joint, from the blocked tip force."""
+        n, l = self.n_segments, self.segment_length
+        return self.blocked_force / self.blocked_force_kpa * l * (2 * n + 1) / 3
+
+    @property
+    def damping(self) -> float:
+        """N m s/rad per bending joint."""
+        inertia = self.finger_mass * self.finger_length**2 / 3 / self.n_segments + self.armature
+        return 2 * self.damping_ratio * np.sqrt(self.stiffness * inertia)
+
 
 @dataclass(frozen=True)
 class HardGripperParams:
-    """Baxter's electric parallel gripper: two rigid, position-controlled fingers on prismatic joints.
+    """Baxter's electric parallel gripper as described by RethinkRobotics/baxter_common
+    (rethink_ee_description/urdf/electric_gripper/: rethink_electric_gripper.xacro,
+    fingers/standard_narrow.xacro, fingers/basic_hard_tip.xacro).
 
-    Same opening as the soft hand (130 mm between the fingers' inner faces, the paper Fig. 3c),
-    the same length flange-to-fingertips, so both hands share E and the grasp poses.
-    Fingers of hard plastic: friction with ABS about 0.4 (a pair coefficient, as for the soft
-    hand). Closing speed and grip force of the order of Baxter's electric gripper (tens of
-    newtons, a few cm/s); the two fingers are coupled (gear constraint) like its linkage.
-    Hand frame E as for the soft hand; the fingers close along E's x.
+    - Stroke: each finger slides 0-20.833 mm (41.7 mm in all), effort 20 N.
+    - Base 25 mm below the wrist's hand frame (our flange F), finger slides 20 mm below it.
+    - Standard narrow finger, 75 mm; a basic hard tip at its end, a 16 x 6.5 x 37 mm block (16 mm
+      along the brick's long axis) whose inner face is 9.5 mm in from the finger's slide axis.
+    - Finger slots 9.5 mm apart: with the finger in slot s, a tip's inner face is
+      (s - 1) * 9.5 - 1.5 mm from the gripper's axis when closed, plus the 20.833 mm stroke open.
+      ``slot`` is the one whose range holds the brick (``hands.slot_for``): slot 2, 16.0-57.7 mm.
+    So the jaws open 57.7 mm, not the paper's "about 13 cm" (its Fig. 3c): no slot of this gripper
+    opens that far while still closing on a 31.7 mm brick (at most 31.7 + 41.7 = 73.4 mm). The 13 cm
+    is the soft hand's opening (``SoftHandParams.open_span``).
+    Friction: hard plastic (ABS/nylon tip) on ABS, 0.35 (engineering tables: 0.3-0.4), pair value.
+    Torsion: the tip presses flat on the brick's side over its 16 mm width and the 11 mm of face
+    below the brick's top at the grasp height; uniform pressure over that rectangle resists twisting
+    up to mu N r_mean with r_mean = 4.9 mm its mean distance from the centre: 1.7e-3 m.
+    Closing speed: not published for the gripper; 0.1 m/s per finger (it closes in about 0.2 s).
+    Hand frame E as for the soft hand (at the tips' lower ends); the fingers close along E's x.
     """
 
-    open_span: float = 0.130
-    finger_length: float = 0.140
-    finger_width: float = 0.020  # along E's y
-    finger_thickness: float = 0.010  # along E's x
-    finger_mass: float = 0.05
-    body_size: tuple[float, float, float] = (0.05, 0.17, 0.030)  # x, y, z (z = height)
-    body_mass: float = 0.40
+    stroke: float = 0.020833  # m per finger (URDF limit)
+    slot_pitch: float = 0.0095  # m between finger slots
+    tip_offset_closed: float = -0.0015  # m: a tip's inner face from the axis, slot 1, closed
+    slot: int = 2
+    base_offset: float = 0.025  # m flange to gripper base
+    slide_offset: float = 0.020  # m gripper base to the finger slides
+    base_size: tuple[float, float, float] = (
+        0.100,
+        0.058,
+        0.058,
+    )  # m, the base's collision cylinder's box
+    finger_length: float = 0.075  # standard narrow finger
+    finger_size: tuple[float, float] = (0.0135, 0.010)  # m along E's x, y (its collision box)
+    finger_inset: float = 0.01725  # m from the slide axis to the finger box's centre, outwards
+    tip_size: tuple[float, float, float] = (0.0065, 0.016, 0.037)  # m along E's x, y, z
+    tip_inset: float = 0.0095  # m from the slide axis to the tip's inner face, outwards
+    tip_bottom: float = 0.0785  # m below the slides: the tip's lower end (75 + 3.5 mm)
+    finger_mass: float = 0.03  # kg, finger and tip (URDF: 0.02 + 0.01)
+    body_mass: float = 0.30  # kg (URDF base)
     max_force: float = 20.0  # N per finger
     close_speed: float = 0.10  # m/s per finger
-    lateral_friction: float = 0.4  # finger against ABS (pair coefficient)
-    # Torsional friction of a jaw pressed flat on the brick's side (m, pair coefficient; the model of
-    # SoftHandParams.spinning_friction): the flat pad touches over about 20 x 11 mm, a = 7 mm,
-    # (2/3) mu a = 0.002 m with mu = 0.4. It resists the brick pivoting about the jaws' axis.
-    spinning_friction: float = 0.002
+    lateral_friction: float = 0.35  # tip against ABS (pair coefficient)
+    spinning_friction: float = 0.0017  # m, mu r_mean of the tip's patch (pair coefficient)
     rgba: tuple[float, float, float, float] = (0.20, 0.20, 0.22, 1.0)
 
     @property
+    def closed_gap(self) -> float:
+        """Distance between the tips' inner faces fully closed, m."""
+        return 2 * ((self.slot - 1) * self.slot_pitch + self.tip_offset_closed)
+
+    @property
+    def open_span(self) -> float:
+        """Distance between the tips' inner faces fully open, m."""
+        return self.closed_gap + 2 * self.stroke
+
+    @property
     def length(self) -> float:
-        return self.body_size[2] + self.finger_length
+        """Flange to E (the tips' lower ends), m."""
+        return self.base_offset + self.slide_offset + self.tip_bottom
 
 
 @dataclass(frozen=True)

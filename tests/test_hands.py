@@ -8,7 +8,7 @@ from softgrasp.sim.arm import Arm
 from softgrasp.sim.hands import free_fingertip, hand_class
 from softgrasp.sim.scene import connect
 
-DT = 1.0 / 480.0
+DT = 1.0 / 2000.0  # the soft fingers' explicit springs need 0.5 ms steps
 
 
 @pytest.fixture()
@@ -26,11 +26,16 @@ def run(c, arm, seconds):
         c.stepSimulation()
 
 
-def test_every_finger_segment_is_its_own_link(world):
+def test_every_finger_segment_is_its_own_link_on_a_bending_and_an_off_axis_joint(world):
     arm = Arm(world, "soft")
-    names = [world.getJointInfo(arm.body, j)[12].decode() for j in arm.hand.finger_links]
-    assert len(names) == SOFT_HAND.n_fingers * SOFT_HAND.n_segments == len(set(names))
-    assert len(arm.hand.joints) == len(names)
+    segs = arm.hand.segment_links()
+    assert (
+        segs.shape == (SOFT_HAND.n_fingers, SOFT_HAND.n_segments)
+        and len(set(segs.ravel())) == segs.size
+    )
+    assert len(arm.hand.bend_joints) == len(arm.hand.lateral_joints) == segs.size
+    assert set(segs.ravel()) <= set(arm.hand.finger_links)  # the in-hand mask covers every segment
+    assert 2 <= SOFT_HAND.lateral_ratio <= 5  # SoMo: off-axis 2-5x stiffer
 
 
 def test_finger_colour_is_distinct_from_blocks_and_table():
@@ -50,6 +55,8 @@ def test_soft_hand_is_open_at_the_stated_span_and_bends_freely_to_tau_over_k(wor
     tips = fingertip_positions(world, arm)
     span = np.linalg.norm(tips[0] - tips[2]) - SOFT_HAND.finger_thickness
     assert span == pytest.approx(SOFT_HAND.open_span, abs=0.004)
+    arm.hand.preshape(SOFT_HAND.max_pressure_kpa / 2)
+    run(world, arm, 0.2)
     arm.hand.close()
     run(world, arm, 1.0)
     q = arm.hand.joint_angles()
@@ -65,6 +72,9 @@ def test_soft_hand_is_open_at_the_stated_span_and_bends_freely_to_tau_over_k(wor
 
 
 def test_hard_gripper_fingers_close_together_at_their_speed_until_they_meet(world):
+    assert (HARD_GRIPPER.closed_gap, HARD_GRIPPER.open_span) == pytest.approx(
+        (0.016, 0.05767), abs=1e-4
+    )
     arm = Arm(world, "hard")
     run(world, arm, 0.2)
     assert arm.hand.opening() == pytest.approx(HARD_GRIPPER.open_span, abs=1e-3)
@@ -75,7 +85,9 @@ def test_hard_gripper_fingers_close_together_at_their_speed_until_they_meet(worl
     q = [s[0] for s in world.getJointStates(arm.body, arm.hand.joints)]
     assert q[0] == pytest.approx(q[1], abs=5e-4)  # coupled like the real gripper's linkage
     run(world, arm, 1.0)
-    assert arm.hand.opening() < 0.002  # nothing between: the fingers meet
+    assert arm.hand.opening() == pytest.approx(
+        HARD_GRIPPER.closed_gap, abs=1e-3
+    )  # end of the stroke
 
 
 def fingertip_positions(c, arm):
@@ -83,7 +95,7 @@ def fingertip_positions(c, arm):
     seg = SOFT_HAND.finger_length / SOFT_HAND.n_segments
     out = []
     for f in range(SOFT_HAND.n_fingers):
-        link = arm.hand.finger_links[f * SOFT_HAND.n_segments + SOFT_HAND.n_segments - 1]
+        link = int(arm.hand.segment_links()[f, -1])
         s = c.getLinkState(arm.body, link, computeForwardKinematics=True)
         R = np.array(c.getMatrixFromQuaternion(s[5])).reshape(3, 3)
         out.append(np.array(s[4]) + R[:, 2] * seg)
@@ -93,3 +105,55 @@ def fingertip_positions(c, arm):
 def test_unknown_hand_is_a_clear_error():
     with pytest.raises(ValueError, match="unknown hand 'claw'"):
         hand_class("claw")
+
+
+# --- component measurements on a floating hand (benchmarks/bench_hands.py prints them all) ---
+
+import sys  # noqa: E402
+from dataclasses import replace  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+import bench_hands  # noqa: E402
+
+from softgrasp.sim.hands import HandParameterError, settle_check, slot_for  # noqa: E402
+
+
+def test_finger_tip_stiffness_is_somos_calibration_within_a_factor_of_1_5():
+    assert 6.1 / 1.5 < bench_hands.tip_stiffness(0) < 6.1 * 1.5
+    assert 29.0 / 1.5 < bench_hands.tip_stiffness(1) < 29.0 * 1.5
+
+
+def test_blocked_tip_force_at_100_kpa_is_somos_within_a_factor_of_1_5():
+    assert 0.75 / 1.5 < bench_hands.blocked_force(100.0) < 0.75 * 1.5
+
+
+def test_slot_two_is_the_one_that_fits_the_brick():
+    assert slot_for(0.0317) == 2
+    assert slot_for(0.050) == 3
+    with pytest.raises(ValueError, match="no finger slot"):
+        slot_for(-0.010)
+
+
+def test_jaws_hold_the_brick_without_creep_under_a_5_n_press_10_mm_off_centre():
+    rig = bench_hands.hard_grasp_rig()
+    try:
+        assert rig.hand.opening() == pytest.approx(0.0317, abs=5e-4)
+        assert bench_hands.press_tilt(rig) < 0.1  # degrees
+        # The torque that turns it is at least the contact-patch model's 2 mu N r_mean.
+        patch = (
+            2
+            * HARD_GRIPPER.lateral_friction
+            * HARD_GRIPPER.max_force
+            * bench_hands.rect_mean_radius(0.016, 0.0112)
+        )
+        assert bench_hands.onset(rig, "torque", 0, rate=0.2, limit=1.0) > patch
+    finally:
+        rig.close()
+
+
+def test_a_finger_that_cannot_be_stable_is_caught_when_the_hand_loads_and_names_the_parameter():
+    with pytest.raises(HandParameterError, match="armature"):
+        settle_check(replace(SOFT_HAND, armature=1e-9), 1.0 / 480.0)
+    with pytest.raises(HandParameterError, match="tip_stiffness_lateral"):
+        settle_check(replace(SOFT_HAND, tip_stiffness_lateral=2000.0), 1.0 / 2000.0)

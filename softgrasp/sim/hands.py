@@ -1,4 +1,4 @@
-"""The two hands the arm carries: the soft four-finger pneumatic hand and the hard parallel gripper.
+"""The two hands the arm carries: the soft four-finger pneumatic hand and Baxter's electric gripper.
 
 Each hand is written as a URDF fragment hung below the arm's wrist flange F (z out of the
 flange, metres) and driven, once loaded, by a controller object stepped with the simulation.
@@ -6,23 +6,35 @@ Both hands share the tool frame E: on the hand's axis at the level of the open f
 z along the fingers, x along the closing direction (across the soft hand's finger pairs).
 
 Soft hand: four fingers in two facing pairs (the paper's Fig. 3c measures one opening, across
-facing fingers, as for the parallel gripper). Pseudo-rigid-body fingers (the SoMo model):
-rigid segments, each its own link, joined by passive revolute joints. The joints' motors
-are switched off; every step the controller applies tau = tau_p(p) - k q - c dq with
-TORQUE_CONTROL, an explicit spring-damper bent by the pressure torque. Explicit torques
-(rather than POSITION_CONTROL used as a spring, whose stiffness depends on the solver) keep
-the stiffness a physical, documented N m/rad and let a finger yield where it touches.
-Hard gripper: two coupled prismatic fingers under POSITION_CONTROL with a force limit and
-a closing speed, like an electric gripper: rigid until its force limit, then it stalls.
+facing fingers, as for the parallel gripper). Pseudo-rigid-body fingers (the SoMo model): rigid
+box segments, each on two passive revolute joints, one bending in the finger's plane and one
+across it (off-axis, stiffer). The joints' motors are switched off; every step the controller
+applies tau = tau_p(p) - k q - c dq with TORQUE_CONTROL, an explicit spring-damper bent by the
+pressure torque. Explicit torques (rather than POSITION_CONTROL used as a spring, whose stiffness
+depends on the solver) keep the stiffness a physical, documented N m/rad and let a finger yield
+where it touches. The segments' pads are compliant contacts (a patch, not a point). A rigid post
+under the palm is the third contact on the brick's top.
+Hard gripper: Baxter's electric gripper (baxter_description's geometry): two coupled prismatic
+fingers with hard tips under POSITION_CONTROL with a 20 N force limit and a closing speed: rigid
+until its force limit, then it stalls.
+
+A soft hand's parameters are checked when it loads (``settle_check``): a finger that explodes or
+passes through a brick is an error naming the parameter to change.
 """
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..params import BRICK, HARD_GRIPPER, SOFT_HAND, HardGripperParams, SoftHandParams
+from .contact import PairFriction, Surface, apply, body_coefficients
 
 HAND_KINDS = ("soft", "hard")
+
+#: The brick's own coefficients as Bullet stores them (``bodies.create_brick``).
+BRICK_SURFACE = Surface(BRICK.lateral_friction, BRICK.spinning_factor)
 
 
 def _box_inertia(mass: float, size, armature=(0.0, 0.0, 0.0)) -> str:
@@ -35,26 +47,39 @@ def _box_inertia(mass: float, size, armature=(0.0, 0.0, 0.0)) -> str:
     return f'<inertia ixx="{ixx:.3e}" ixy="0" ixz="0" iyy="{iyy:.3e}" iyz="0" izz="{izz:.3e}"/>'
 
 
-def urdf_box_link(name: str, size, centre, mass: float, rgba, armature=(0.0, 0.0, 0.0)) -> str:
-    """A URDF link with one box (full extents ``size``) at ``centre`` in the link frame;
-    ``armature`` (kg m^2) is added to the box's principal inertias."""
-    s = " ".join(f"{v:.6f}" for v in size)
-    c = " ".join(f"{v:.6f}" for v in centre)
+def _boxes_xml(name: str, boxes, rgba) -> str:
     col = " ".join(f"{v:.3f}" for v in rgba)
+    out = ""
+    for size, centre in boxes:
+        s = " ".join(f"{v:.6f}" for v in size)
+        c = " ".join(f"{v:.6f}" for v in centre)
+        out += (
+            f'<visual><origin xyz="{c}"/><geometry><box size="{s}"/></geometry>'
+            f'<material name="{name}_m"><color rgba="{col}"/></material></visual>'
+            f'<collision><origin xyz="{c}"/><geometry><box size="{s}"/></geometry></collision>'
+        )
+    return out
+
+
+def urdf_box_link(
+    name: str, size, centre, mass: float, rgba, armature=(0.0, 0.0, 0.0), extra=()
+) -> str:
+    """A URDF link with one box (full extents ``size``) at ``centre`` in the link frame, and the
+    ``extra`` (size, centre) boxes (collision and visual, no mass); ``armature`` (kg m^2) is added
+    to the box's principal inertias."""
+    c = " ".join(f"{v:.6f}" for v in centre)
     return (
         f'<link name="{name}"><inertial><origin xyz="{c}"/><mass value="{mass:.6f}"/>'
         f"{_box_inertia(mass, size, armature)}</inertial>"
-        f'<visual><origin xyz="{c}"/><geometry><box size="{s}"/></geometry>'
-        f'<material name="{name}_m"><color rgba="{col}"/></material></visual>'
-        f'<collision><origin xyz="{c}"/><geometry><box size="{s}"/></geometry></collision></link>'
+        f"{_boxes_xml(name, [(size, centre), *extra], rgba)}</link>"
     )
 
 
-def urdf_frame_link(name: str) -> str:
+def urdf_frame_link(name: str, mass: float = 0.001, inertia: float = 1e-8) -> str:
     """A link that only marks a frame (a tiny mass keeps the URDF importer quiet)."""
     return (
-        f'<link name="{name}"><inertial><mass value="0.001"/>'
-        f'<inertia ixx="1e-8" ixy="0" ixz="0" iyy="1e-8" iyz="0" izz="1e-8"/></inertial></link>'
+        f'<link name="{name}"><inertial><mass value="{mass}"/>'
+        f'<inertia ixx="{inertia}" ixy="0" ixz="0" iyy="{inertia}" iyz="0" izz="{inertia}"/></inertial></link>'
     )
 
 
@@ -82,7 +107,9 @@ def urdf_joint(
 
 
 def soft_hand_urdf(parent: str, p: SoftHandParams = SOFT_HAND) -> str:
-    """Palm and fingers below link ``parent`` (the flange F); the tool link ``tool`` is at E."""
+    """Palm, post and fingers below link ``parent`` (the flange F); the tool link ``tool`` is at E."""
+    post_h = p.finger_length - p.post_bottom_above_E
+    post = ((p.post_size[0], p.post_size[1], post_h), (0, 0, p.palm_height + post_h / 2))
     parts = [
         urdf_box_link(
             "palm",
@@ -90,44 +117,52 @@ def soft_hand_urdf(parent: str, p: SoftHandParams = SOFT_HAND) -> str:
             (0, 0, p.palm_height / 2),
             p.palm_mass,
             p.palm_rgba,
+            extra=[post],
         ),
         urdf_joint("palm_mount", "fixed", parent, "palm"),
     ]
-    seg = p.finger_length / p.n_segments
+    seg = p.segment_length
     size = (p.finger_thickness, p.finger_width, seg)
     r_base = p.open_span / 2 + p.finger_thickness / 2
+    m_seg = p.finger_mass / p.n_segments
     for f in range(p.n_fingers):
         # Two pairs facing each other across E's x; the fingers of a pair side by side along y.
         side = 1.0 if f < 2 else -1.0
         y = (0.5 - f % 2) * p.pair_spacing
         prev = "palm"
         for s in range(p.n_segments):
-            name = f"finger{f}_seg{s}"
-            parts.append(
-                urdf_box_link(
-                    name,
-                    size,
-                    (0, 0, seg / 2),
-                    p.finger_mass / p.n_segments,
-                    p.rgba,
-                    (p.armature,) * 3,
-                )
-            )
+            name, knuckle = f"finger{f}_seg{s}", f"finger{f}_knuckle{s}"
             if s == 0:
                 xyz, rpy = (side * r_base, y, p.palm_height), (0, 0, 0.0 if side > 0 else np.pi)
             else:
                 xyz, rpy = (0, 0, seg), (0, 0, 0)
-            # Axis -y of the finger's frame (x radial, outwards): a positive angle curls the tip inwards.
+            # Bending about -y of the finger's frame (x radial, outwards): a positive angle curls the
+            # tip inwards. Then the off-axis joint about x, through the same point.
+            parts.append(urdf_frame_link(knuckle, mass=1e-4, inertia=p.armature))
             parts.append(
                 urdf_joint(
-                    f"finger{f}_joint{s}",
+                    f"finger{f}_bend{s}",
                     "revolute",
                     prev,
-                    name,
+                    knuckle,
                     xyz,
                     rpy,
                     axis=(0, -1, 0),
                     limits=(-0.6, 1.6),
+                    velocity=1000.0,
+                )
+            )
+            parts.append(
+                urdf_box_link(name, size, (0, 0, seg / 2), m_seg, p.rgba, (p.armature,) * 3)
+            )
+            parts.append(
+                urdf_joint(
+                    f"finger{f}_lateral{s}",
+                    "revolute",
+                    knuckle,
+                    name,
+                    axis=(1, 0, 0),
+                    limits=(-0.6, 0.6),
                     velocity=1000.0,
                 )
             )
@@ -138,35 +173,35 @@ def soft_hand_urdf(parent: str, p: SoftHandParams = SOFT_HAND) -> str:
 
 
 def hard_gripper_urdf(parent: str, p: HardGripperParams = HARD_GRIPPER) -> str:
-    """Body and two fingers below link ``parent`` (the flange F); the tool link ``tool`` is at E."""
-    bx, by, bz = p.body_size
+    """Base and two fingers with hard tips below link ``parent`` (the flange F); the tool link
+    ``tool`` is at E (the tips' lower ends). A finger's frame sits on its tip's inner face, x outwards."""
     parts = [
-        urdf_box_link("gripper_body", p.body_size, (0, 0, bz / 2), p.body_mass, p.rgba),
+        urdf_box_link("gripper_body", p.base_size, (0, 0, p.base_offset), p.body_mass, p.rgba),
         urdf_joint("gripper_mount", "fixed", parent, "gripper_body"),
     ]
-    size = (p.finger_thickness, p.finger_width, p.finger_length)
+    fx, fy = p.finger_size
+    finger_box = (
+        (fx, fy, p.finger_length),
+        (p.finger_inset - p.tip_inset, 0, 0.0025 + p.finger_length / 2),
+    )
+    tx, ty, tz = p.tip_size
+    tip_box = ((tx, ty, tz), (tx / 2, 0, p.tip_bottom - tz / 2))
+    z_slide = p.base_offset + p.slide_offset
     for i, yaw in enumerate((0.0, np.pi)):
         name = f"finger{i}"
-        parts.append(
-            urdf_box_link(
-                name,
-                size,
-                (p.open_span / 2 + p.finger_thickness / 2, 0, p.finger_length / 2),
-                p.finger_mass,
-                p.rgba,
-            )
-        )
-        # Prismatic along -x of the finger's frame: q = 0 open, q = open_span / 2 fingers meet.
+        side = 1.0 if i == 0 else -1.0
+        parts.append(urdf_box_link(name, *tip_box, p.finger_mass, p.rgba, extra=[finger_box]))
+        # Prismatic along -x of the finger's frame: q = 0 open, q = stroke closed.
         parts.append(
             urdf_joint(
                 f"finger{i}_slide",
                 "prismatic",
                 "gripper_body",
                 name,
-                (0, 0, bz),
+                (side * p.open_span / 2, 0, z_slide),
                 (0, 0, yaw),
                 axis=(-1, 0, 0),
-                limits=(0.0, p.open_span / 2),
+                limits=(0.0, p.stroke),
                 effort=p.max_force,
                 velocity=p.close_speed,
             )
@@ -176,18 +211,58 @@ def hard_gripper_urdf(parent: str, p: HardGripperParams = HARD_GRIPPER) -> str:
     return "\n".join(parts)
 
 
-def free_fingertip(kpa: float, p: SoftHandParams = SOFT_HAND) -> tuple[float, float]:
-    """(inwards, upwards) displacement in metres of an unloaded fingertip at pressure ``kpa``:
-    every joint bends by tau / k, gravity neglected."""
+def slot_for(width: float, p: HardGripperParams = HARD_GRIPPER, margin: float = 0.003) -> int:
+    """The finger slot (1-4 on Baxter's gripper) with the widest opening whose closed gap is still at
+    least ``margin`` narrower than an object ``width`` wide (m)."""
+    best = None
+    for slot in range(1, 5):
+        closed = 2 * ((slot - 1) * p.slot_pitch + p.tip_offset_closed)
+        if closed <= width - margin:
+            best = slot
+    if best is None:
+        raise ValueError(f"no finger slot closes on an object {width * 1e3:.1f} mm wide")
+    return best
+
+
+def free_curl(kpa: float, p: SoftHandParams = SOFT_HAND) -> np.ndarray:
+    """(n_segments + 1, 2) points of an unloaded finger's centre line at pressure ``kpa``, from its
+    root: (inwards, downwards) in metres; every bending joint turns by tau / k, gravity neglected."""
     theta = p.torque_per_kpa * kpa / p.stiffness
     angles = theta * np.arange(1, p.n_segments + 1)
-    seg = p.finger_length / p.n_segments
-    return float(seg * np.sin(angles).sum()), float(p.finger_length - seg * np.cos(angles).sum())
+    seg = p.segment_length
+    pts = np.zeros((p.n_segments + 1, 2))
+    pts[1:, 0] = np.cumsum(seg * np.sin(angles))
+    pts[1:, 1] = np.cumsum(seg * np.cos(angles))
+    return pts
+
+
+def free_fingertip(kpa: float, p: SoftHandParams = SOFT_HAND) -> tuple[float, float]:
+    """(inwards, upwards) displacement in metres of an unloaded fingertip at pressure ``kpa``."""
+    tip = free_curl(kpa, p)[-1]
+    return float(tip[0]), float(p.finger_length - tip[1])
+
+
+def free_tip_clearance(kpa: float, p: SoftHandParams = SOFT_HAND) -> float:
+    """How far (m) an unloaded finger's lowest point at pressure ``kpa`` is above the open
+    fingertips' level (E): the lower of the tip face's two corners (the finger is
+    ``finger_thickness`` thick, so a curled tip's outer corner hangs below its centre line)."""
+    tip = free_curl(kpa, p)[-1]
+    theta = free_bending_angle(kpa, p)
+    half = p.finger_thickness / 2
+    # Corners of the tip face: centre line +/- half the thickness along the face's in-plane normal.
+    lowest = max(tip[1] + half * np.sin(theta), tip[1] - half * np.sin(theta))
+    return float(p.finger_length - lowest)
+
+
+def free_bending_angle(kpa: float, p: SoftHandParams = SOFT_HAND) -> float:
+    """Angle (rad) between an unloaded finger's tip and root directions at pressure ``kpa``."""
+    return p.n_segments * p.torque_per_kpa * kpa / p.stiffness
 
 
 def finger_friction(pair: float, brick: float = BRICK.lateral_friction) -> float:
-    """The friction coefficient to give a finger so that, against a brick whose own coefficient is
-    ``brick``, contacts get the pair's coefficient ``pair``: Bullet multiplies the two bodies' ones."""
+    """The lateral friction coefficient to give a finger so that, against a brick whose own
+    coefficient is ``brick``, contacts get the pair's coefficient ``pair`` (Bullet multiplies them).
+    Torsional coefficients combine differently: use ``contact.body_coefficients``."""
     return pair / brick
 
 
@@ -211,17 +286,15 @@ def _links_named(client, body: int, prefix: str) -> list[int]:
 class _Hand:
     """What both controllers share: the hand's finger joints and links, their friction."""
 
-    def __init__(self, client, body: int, p):
+    def __init__(self, client, body: int, p, pad: dict | None = None):
         self.client, self.body, self.params = client, body, p
         self.joints = _joints_named(client, body, "finger")
         self.finger_links = _links_named(client, body, "finger")
+        surface = body_coefficients(
+            PairFriction(p.lateral_friction, p.spinning_friction), BRICK_SURFACE
+        )
         for link in self.finger_links:
-            client.changeDynamics(
-                body,
-                link,
-                lateralFriction=finger_friction(p.lateral_friction),
-                spinningFriction=finger_friction(p.spinning_friction, BRICK.spinning_factor),
-            )
+            apply(client, body, link, surface, frictionAnchor=1, **(pad or {}))
 
     @property
     def length(self) -> float:
@@ -235,13 +308,47 @@ class SoftHand(_Hand):
     kind = "soft"
     params: SoftHandParams
 
-    def __init__(self, client, body: int, p: SoftHandParams = SOFT_HAND):
-        super().__init__(client, body, p)
+    def __init__(self, client, body: int, p: SoftHandParams = SOFT_HAND, check: bool = True):
+        if check:
+            settle_check(p, float(client.getPhysicsEngineParameters()["fixedTimeStep"]))
+        k_pad = p.pad_stiffness
+        super().__init__(
+            client,
+            body,
+            p,
+            dict(
+                contactStiffness=k_pad,
+                contactDamping=2 * p.pad_damping_ratio * np.sqrt(k_pad * BRICK.mass),
+            ),
+        )
+        self.bend_joints = _joints_named(client, body, "finger") and [
+            j for j in self.joints if "_bend" in client.getJointInfo(body, j)[1].decode()
+        ]
+        self.lateral_joints = [
+            j for j in self.joints if "_lateral" in client.getJointInfo(body, j)[1].decode()
+        ]
+        self.post_link = _links_named(client, body, "palm")[0]
+        apply(
+            client,
+            body,
+            self.post_link,
+            body_coefficients(PairFriction(p.post_friction), BRICK_SURFACE),
+        )
         self.pressure_kpa = 0.0
         self._target_kpa = 0.0
         client.setJointMotorControlArray(
             body, self.joints, client.VELOCITY_CONTROL, forces=[0.0] * len(self.joints)
         )
+        n = len(self.bend_joints)
+        inertia = p.finger_mass * p.segment_length**2 / 3 / p.n_segments + p.armature
+        self._k = np.concatenate([np.full(n, p.stiffness), np.full(n, p.lateral_stiffness)])
+        self._c = np.concatenate(
+            [
+                np.full(n, p.damping),
+                np.full(n, 2 * p.damping_ratio * np.sqrt(p.lateral_stiffness * inertia)),
+            ]
+        )
+        self._ordered = self.bend_joints + self.lateral_joints
 
     @staticmethod
     def urdf(parent: str, p: SoftHandParams = SOFT_HAND) -> str:
@@ -262,23 +369,42 @@ class SoftHand(_Hand):
     def open(self) -> None:
         self._target_kpa = 0.0
 
+    def set_pressure(self, kpa: float) -> None:
+        """Command ``kpa`` (any value, for calibration benches)."""
+        self._target_kpa = float(kpa)
+
     def before_step(self, dt: float) -> None:
-        """Ramp the pressure and apply tau = torque_per_kpa * p - k q - c dq on every joint, N m."""
+        """Ramp the pressure and apply tau = torque_per_kpa * p - k q - c dq on every bending joint,
+        -k q - c dq on every off-axis joint, N m."""
         p = self.params
         rate = p.max_pressure_kpa / p.inflate_time * dt
         self.pressure_kpa += float(np.clip(self._target_kpa - self.pressure_kpa, -rate, rate))
-        states = self.client.getJointStates(self.body, self.joints)
+        states = self.client.getJointStates(self.body, self._ordered)
         q = np.array([s[0] for s in states])
         dq = np.array([s[1] for s in states])
-        tau = p.torque_per_kpa * self.pressure_kpa - p.stiffness * q - p.damping * dq
+        tau = -self._k * q - self._c * dq
+        tau[: len(self.bend_joints)] += p.torque_per_kpa * self.pressure_kpa
         self.client.setJointMotorControlArray(
-            self.body, self.joints, self.client.TORQUE_CONTROL, forces=tau.tolist()
+            self.body, self._ordered, self.client.TORQUE_CONTROL, forces=tau.tolist()
         )
 
     def joint_angles(self) -> np.ndarray:
-        """(n_fingers, n_segments) joint angles, radians (positive = curled inwards)."""
-        q = [s[0] for s in self.client.getJointStates(self.body, self.joints)]
+        """(n_fingers, n_segments) bending joint angles, radians (positive = curled inwards)."""
+        q = [s[0] for s in self.client.getJointStates(self.body, self.bend_joints)]
         return np.reshape(q, (self.params.n_fingers, self.params.n_segments))
+
+    def lateral_angles(self) -> np.ndarray:
+        """(n_fingers, n_segments) off-axis joint angles, radians."""
+        q = [s[0] for s in self.client.getJointStates(self.body, self.lateral_joints)]
+        return np.reshape(q, (self.params.n_fingers, self.params.n_segments))
+
+    def segment_links(self) -> np.ndarray:
+        """(n_fingers, n_segments) link indices of the finger segments (the ones with pads)."""
+        names = {self.client.getJointInfo(self.body, j)[12].decode(): j for j in self.finger_links}
+        p = self.params
+        return np.array(
+            [[names[f"finger{f}_seg{s}"] for s in range(p.n_segments)] for f in range(p.n_fingers)]
+        )
 
 
 class HardGripper(_Hand):
@@ -316,7 +442,7 @@ class HardGripper(_Hand):
 
     def close(self) -> None:
         """Drive both fingers towards each other until they stall on the force limit."""
-        self._target = self.params.open_span / 2
+        self._target = self.params.stroke
         self._command()
 
     def open(self) -> None:
@@ -330,7 +456,7 @@ class HardGripper(_Hand):
         """Nothing to do: the position servo runs inside the physics engine."""
 
     def opening(self) -> float:
-        """Distance between the fingers' inner faces, metres."""
+        """Distance between the tips' inner faces, metres."""
         q = [s[0] for s in self.client.getJointStates(self.body, self.joints)]
         return self.params.open_span - float(sum(q))
 
@@ -340,3 +466,83 @@ def hand_class(kind: str):
     if kind not in HAND_KINDS:
         raise ValueError(f"unknown hand {kind!r}: choose one of {', '.join(HAND_KINDS)}")
     return SoftHand if kind == "soft" else HardGripper
+
+
+class HandParameterError(ValueError):
+    """A hand parameter set that makes the simulation unstable; the message names the parameter."""
+
+
+@lru_cache(maxsize=16)
+def settle_check(p: SoftHandParams, dt: float, seconds: float = 0.3) -> None:
+    """Load the hand alone (its own pybullet client), close it at full pressure on a fixed brick-sized
+    box and step ``seconds``: raise HandParameterError if a finger explodes (non-finite or runaway
+    joint speed, angles past their limits) or passes through the box (penetration over 2 mm).
+    Cached per parameter set and time step."""
+    from .scene import _quiet_native_output, connect
+
+    # A-priori stability of the explicit springs: sqrt(k / I) dt < 2 on the stiffest joint.
+    inertia = p.finger_mass / p.n_segments * p.segment_length**2 / 3 + p.armature
+    omega_dt = np.sqrt(p.lateral_stiffness / inertia) * dt
+    if omega_dt >= 1.5:
+        raise HandParameterError(
+            f"armature={p.armature} kg m^2 is too small for the off-axis stiffness "
+            f"{p.lateral_stiffness:.3g} N m/rad (tip_stiffness_lateral={p.tip_stiffness_lateral} N/m) at dt={dt:.2e} s (sqrt(k/I) dt = {omega_dt:.2f} >= 1.5)"
+        )
+    import tempfile
+    from pathlib import Path
+
+    c = connect()
+    try:
+        c.setGravity(0, 0, -9.81)
+        c.setPhysicsEngineParameter(fixedTimeStep=dt, numSolverIterations=50)
+        text = (
+            '<?xml version="1.0"?><robot name="hand">'
+            + urdf_frame_link("flange", 0.5, 1e-3)
+            + soft_hand_urdf("flange", p)
+            + "</robot>"
+        )
+        path = Path(tempfile.gettempdir()) / f"softgrasp_settle_{abs(hash(p))}.urdf"
+        path.write_text(text)
+        with _quiet_native_output():
+            body = c.loadURDF(
+                str(path),
+                [0, 0, 0.5],
+                [1, 0, 0, 0],
+                useFixedBase=True,
+                flags=c.URDF_USE_INERTIA_FROM_FILE,
+            )
+        # A brick-wide block from the open tips' level up to just below the post: the closing
+        # fingertips meet its faces.
+        height = max(p.post_bottom_above_E - 0.001, 0.01)
+        half = [BRICK.width / 2, BRICK.length / 2, height / 2]
+        box = c.createMultiBody(
+            0,
+            c.createCollisionShape(c.GEOM_BOX, halfExtents=half),
+            -1,
+            [0, 0, 0.5 - p.length + height / 2],
+        )
+        hand = SoftHand(c, body, p, check=False)
+        hand.close()
+        depth, steps = 0.0, int(seconds / dt)
+        for i in range(steps):
+            hand.before_step(dt)
+            c.stepSimulation()
+            if i % 10 == 0 or i == steps - 1:
+                for pt in c.getContactPoints(body, box):
+                    depth = max(depth, -pt[8])
+        states = c.getJointStates(body, hand.joints)
+        q = np.array([s[0] for s in states])
+        dq = np.array([s[1] for s in states])
+        if not (np.all(np.isfinite(q)) and np.abs(dq).max() < 50.0 and np.abs(q).max() < 1.7):
+            raise HandParameterError(
+                f"the fingers do not settle (max |dq| {np.nanmax(np.abs(dq)):.3g} rad/s): lower stiffness "
+                f"(tip_stiffness_bend={p.tip_stiffness_bend}, tip_stiffness_lateral={p.tip_stiffness_lateral}) "
+                f"or raise armature={p.armature}"
+            )
+        if depth > 0.002:
+            raise HandParameterError(
+                f"a finger passes {depth * 1e3:.1f} mm into the brick: raise "
+                f"pad_stiffness={p.pad_stiffness} N/m or lower max_pressure_kpa"
+            )
+    finally:
+        c.disconnect()

@@ -1,0 +1,357 @@
+"""Hand benchmark: the soft finger and Baxter's gripper measured against their component sources.
+
+    .venv/bin/python benchmarks/bench_hands.py [--grasps 10] [--quick]
+
+A floating hand (no arm) and one brick (``softgrasp.sim.hand_rig``), 0.5 ms steps, 50 solver
+iterations, single-threaded. Prints, each beside its source:
+  * soft finger: free-bending angle against pressure (model tau/k per joint vs the chain),
+    blocked tip force at 100 kPa (SoMo: 0.75 N), tip stiffness in and across the bending plane
+    (SoMo / Abondance 2020: 6.1 and 29 N/m);
+  * hard gripper: opening from its slot, grip force, the torque about the jaws' axis at which a held
+    brick starts to turn (against the contact-patch model), the pull-out force, the tilt under a
+    5 N press 10 mm off-centre, and the drift in the jaws over arm-like carries with pose noise;
+  * the soft grasp on the brick: where the fingertips meet it;
+  * wall time per simulated second for each hand.
+Writes figures/soft_finger_curl_at_pressures.png, figures/hard_gripper_grasp_front_and_side.png,
+figures/soft_hand_closed_on_brick_front_and_side.png.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from softgrasp.geometry import se3
+from softgrasp.nb import figures_dir
+from softgrasp.params import BRICK, HARD_GRIPPER, SOFT_HAND, TABLE
+from softgrasp.sim.hand_rig import R_DOWN, Rig, carry, grasp, pose_change
+from softgrasp.sim.hands import free_bending_angle, slot_for
+
+
+def rect_mean_radius(a: float, b: float, n: int = 201) -> float:
+    """Mean distance from the centre over an a x b rectangle (m): the lever of uniform-pressure
+    torsional friction."""
+    x, y = np.meshgrid(np.linspace(-a / 2, a / 2, n), np.linspace(-b / 2, b / 2, n))
+    return float(np.hypot(x, y).mean())
+
+
+# --- soft finger ---------------------------------------------------------------------------
+
+
+def _finger_rig():
+    rig = Rig("soft", gravity=False, brick=False)
+    rig.set_hand(
+        se3(R_DOWN, (TABLE.centre_xy[0], TABLE.centre_xy[1], TABLE.top_height + 0.25)),
+        teleport=True,
+    )
+    return rig
+
+
+def _tip(rig, f=0):
+    segs = rig.hand.segment_links()
+    s = rig.client.getLinkState(rig.body, int(segs[f, -1]), computeForwardKinematics=True)
+    R = np.array(rig.client.getMatrixFromQuaternion(s[5])).reshape(3, 3)
+    return np.array(s[4]) + R[:, 2] * SOFT_HAND.segment_length, R
+
+
+def free_bending(pressures):
+    """Simulated tip angle (rad, tip direction against root direction) at each pressure."""
+    rig = _finger_rig()
+    out, shapes = [], []
+    try:
+        for kpa in pressures:
+            rig.hand.set_pressure(kpa)
+            rig.wait(0.6 + SOFT_HAND.inflate_time * kpa / SOFT_HAND.max_pressure_kpa)
+            _, R = _tip(rig)
+            root = rig.true_tool_pose()[:3, 2]
+            out.append(float(np.arccos(np.clip(R[:, 2] @ root, -1, 1))))
+            segs = rig.hand.segment_links()[0]
+            pts = [
+                rig.client.getLinkState(rig.body, int(l), computeForwardKinematics=True)[4]
+                for l in segs
+            ]
+            pts.append(_tip(rig)[0])
+            shapes.append(np.array(pts))
+    finally:
+        rig.close()
+    return np.array(out), shapes
+
+
+def tip_stiffness(axis: int, force: float = 0.02) -> float:
+    """N/m: a small force at the unpressurised fingertip along E's x (axis 0, in the bending plane)
+    or y (1, across it), over the displacement it causes."""
+    rig = _finger_rig()
+    try:
+        rig.wait(0.3)
+        p0 = _tip(rig)[0]
+        link = int(rig.hand.segment_links()[0, -1])
+        X = rig.true_tool_pose()
+        F = X[:3, axis] * force
+
+        def push():
+            rig.client.applyExternalForce(
+                rig.body, link, F.tolist(), _tip(rig)[0].tolist(), rig.client.WORLD_FRAME
+            )
+
+        rig.wait(1.5, push)
+        d = (_tip(rig)[0] - p0) @ X[:3, axis]
+        return float(force / abs(d))
+    finally:
+        rig.close()
+
+
+def blocked_force(kpa: float = 100.0) -> float:
+    """N: the straight finger's tip pressing on a fixed plate just inside it at ``kpa``."""
+    rig = _finger_rig()
+    try:
+        c = rig.client
+        rig.wait(0.2)
+        tip, R = _tip(rig)
+        X = rig.true_tool_pose()
+        inward = -X[:3, 0]  # finger 0 sits at +x of E: it curls towards -x
+        half = [0.005, 0.02, 0.003]
+        centre = (
+            tip - X[:3, 2] * 0.003 + inward * (SOFT_HAND.finger_thickness / 2 + half[0] + 0.0002)
+        )
+        plate = c.createMultiBody(
+            0,
+            c.createCollisionShape(c.GEOM_BOX, halfExtents=half),
+            -1,
+            centre.tolist(),
+            c.getQuaternionFromMatrix(X[:3, :3].flatten().tolist())
+            if False
+            else rig.client.getBasePositionAndOrientation(rig.body)[1],
+        )
+        rig.hand.set_pressure(kpa)
+        rig.wait(1.5)
+        return float(sum(pt[9] for pt in c.getContactPoints(rig.body, plate)))
+    finally:
+        rig.close()
+
+
+# --- grasps ------------------------------------------------------------------------------
+
+
+def hard_grasp_rig(offset=(0.0, 0.0, 0.0)):
+    rig = Rig("hard", brick_xy_yaw=offset)
+    grasp(rig)
+    return rig
+
+
+def onset(
+    rig, load: str, axis: int, rate: float, limit: float, moved_mm=0.5, moved_deg=1.0
+) -> float | None:
+    """The torque (N m) or force (N) along E's ``axis`` ramped at ``rate``/s at which the held brick
+    moves ``moved_mm`` / turns ``moved_deg`` in the hand; None if not by ``limit``."""
+    c = rig.client
+    X0 = rig.X_EO()
+    value = 0.0
+    while value < limit:
+        value += rate * rig.dt
+        v = rig.true_tool_pose()[:3, axis] * value
+        if load == "torque":
+            c.applyExternalTorque(rig.brick_id, -1, v.tolist(), c.WORLD_FRAME)
+        else:
+            pos = c.getBasePositionAndOrientation(rig.brick_id)[0]
+            c.applyExternalForce(rig.brick_id, -1, v.tolist(), pos, c.WORLD_FRAME)
+        rig.step(1)
+        mm, deg = pose_change(X0, rig.X_EO())
+        if (load == "torque" and deg > moved_deg) or (load == "force" and mm > moved_mm):
+            return value
+    return None
+
+
+def press_tilt(rig, force: float = 5.0, offset: float = 0.010, seconds: float = 0.5) -> float:
+    """deg the held brick turns in the hand under ``force`` N pushing up on its bottom ``offset`` m
+    off-centre along its long axis (the insertion's guarded-stop force, off the studs' centre)."""
+    c = rig.client
+    X0 = rig.X_EO()
+    X_WO = rig.X_WO()
+    long_axis = X_WO[:3, 0]
+
+    def push():
+        X = rig.X_WO()
+        at = X[:3, 3] + X[:3, 0] * offset - X[:3, 2] * (BRICK.height / 2)
+        c.applyExternalForce(rig.brick_id, -1, [0, 0, force], at.tolist(), c.WORLD_FRAME)
+
+    rig.wait(seconds, push)
+    del long_axis
+    return pose_change(X0, rig.X_EO())[1]
+
+
+def render(rig, name: str, target, path):
+    import matplotlib.pyplot as plt
+
+    c = rig.client
+    views = []
+    for yaw in (0, 90):
+        view = c.computeViewMatrixFromYawPitchRoll(list(target), 0.16, yaw, -10, 0, 2)
+        proj = c.computeProjectionMatrixFOV(40, 1.0, 0.01, 2.0)
+        img = c.getCameraImage(320, 320, view, proj, renderer=c.ER_TINY_RENDERER)[2]
+        views.append(np.reshape(img, (320, 320, 4))[:, :, :3])
+    fig, ax = plt.subplots(1, 2, figsize=(8, 4))
+    for a, v, t in zip(ax, views, ("along the brick's long axis", "across it")):
+        a.imshow(v)
+        a.set_title(f"{name}: {t}", fontsize=9)
+        a.axis("off")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--grasps", type=int, default=10)
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    figs = figures_dir()
+    rows = []
+
+    def row(name, value, target, unit, ok=None):
+        rows.append((name, value, target, unit))
+        print(f"  {name:58s} {value:>10.4g} {unit:6s} target {target}")
+
+    print("Soft finger (one finger of the hand, gravity off)")
+    p = SOFT_HAND
+    print(
+        f"  segments {p.n_segments}, bending k {p.stiffness:.4f} N m/rad, off-axis k {p.lateral_stiffness:.4f} "
+        f"N m/rad (ratio {p.lateral_ratio:.2f}; SoMo 4.7), tau {p.torque_per_kpa * 1e3:.3f} mN m/kPa"
+    )
+    pressures = [0, 20, 40, 60, p.max_pressure_kpa, 100]
+    angles, shapes = free_bending(pressures)
+    for kpa, a in zip(pressures, angles):
+        model = free_bending_angle(kpa)
+        row(
+            f"free bending at {kpa:5.1f} kPa (sim / pseudo-rigid model)",
+            np.degrees(a),
+            f"{np.degrees(model):.1f} deg (model)",
+            "deg",
+        )
+    print(
+        "  PneuNets free-bending curve (Mosadegh 2014): its digitized points are not in this workplace;"
+        " torque/kPa is set from the blocked force instead (see params.SoftHandParams)."
+    )
+    kb = tip_stiffness(0)
+    kl = tip_stiffness(1)
+    fb = blocked_force(100.0)
+    row("tip stiffness in the bending plane", kb, "6.1 N/m x/÷ 1.5 (SoMo)", "N/m")
+    row("tip stiffness across the bending plane", kl, "29 N/m x/÷ 1.5 (SoMo)", "N/m")
+    row("blocked tip force at 100 kPa", fb, "0.75 N x/÷ 1.5 (SoMo)", "N")
+    print(f"  ratios: {kb / 6.1:.2f}, {kl / 29:.2f}, {fb / 0.75:.2f}")
+
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(4.5, 5))
+    for kpa, s in zip(pressures, shapes):
+        X = np.linalg.inv(
+            se3(R_DOWN, (TABLE.centre_xy[0], TABLE.centre_xy[1], TABLE.top_height + 0.25))
+        )
+        loc = (X[:3, :3] @ s.T).T + X[:3, 3]
+        ax.plot(loc[:, 0] * 1e3, -loc[:, 2] * 1e3, "o-", ms=3, label=f"{kpa:.0f} kPa")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x in E (mm)")
+    ax.set_ylabel("height above the open tips (mm)")
+    ax.set_title("Soft finger: free curl against pressure", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(figs / "soft_finger_curl_at_pressures.png", dpi=110)
+    plt.close(fig)
+
+    print("Hard gripper (Baxter electric gripper, baxter_description geometry)")
+    h = HARD_GRIPPER
+    row("slot chosen for the 31.7 mm brick", slot_for(BRICK.width), "2 (16.0-57.7 mm)", "")
+    row("opening, open", h.open_span * 1e3, "57.7 mm (slot 2 + 41.7 mm stroke)", "mm")
+    rig = hard_grasp_rig()
+    row("opening on the brick", rig.hand.opening() * 1e3, f"{BRICK.width * 1e3:.1f} mm", "mm")
+    grip = sum(pt[9] for pt in rig.client.getContactPoints(rig.body, rig.brick_id)) / 2
+    row("grip force per jaw", grip, "20 N (effort limit)", "N")
+    zc = 0.0192 - 0.008
+    r_mean = rect_mean_radius(h.tip_size[1], zc)
+    patch = 2 * h.lateral_friction * 20.0 * r_mean
+    row(
+        "patch model: slip torque about the jaws' axis, 2 mu N r_mean",
+        patch,
+        f"r_mean {r_mean * 1e3:.2f} mm",
+        "N m",
+    )
+    render(rig, "hard gripper", rig.X_WO()[:3, 3], figs / "hard_gripper_grasp_front_and_side.png")
+    slip = onset(rig, "torque", 0, rate=0.2, limit=1.0)
+    row(
+        "measured torque about the jaws' axis at which the brick turns",
+        slip or np.nan,
+        f"{patch:.3f} N m (patch model)",
+        "N m",
+    )
+    rig.close()
+    rig = hard_grasp_rig()
+    tilt = press_tilt(rig)
+    row("tilt under a 5 N press 10 mm off-centre", tilt, "< 0.5 deg (no creep)", "deg")
+    rig.close()
+    for ax_i, name in ((1, "E's y (brick's long axis)"), (2, "E's z (vertical)")):
+        rig = hard_grasp_rig()
+        t = onset(rig, "torque", ax_i, rate=0.2, limit=1.0)
+        row(f"torque about {name} at which the brick turns", t or np.nan, "", "N m")
+        rig.close()
+    rig = hard_grasp_rig()
+    pull = onset(rig, "force", 2, rate=10.0, limit=60.0)
+    row(
+        "pull-out force along the fingers",
+        pull or np.nan,
+        f"{2 * h.lateral_friction * 20:.1f} N (2 mu F)",
+        "N",
+    )
+    rig.close()
+
+    rng = np.random.default_rng(2016)
+    drifts, walls, sims, grasped = [], [], [], 0
+    n = 3 if args.quick else args.grasps
+    for _ in range(n):
+        dx, dy = rng.normal(0, 0.020, 2)
+        dth = rng.normal(0, np.radians(20))
+        rig = Rig("hard", brick_xy_yaw=(dx, dy, dth))
+        grasp(rig)
+        if rig.X_WO()[2, 3] - TABLE.top_height > 0.05:
+            grasped += 1
+            X0 = rig.X_EO()
+            carry(rig)
+            drifts.append(pose_change(X0, rig.X_EO()))
+        walls.append(rig.wall)
+        sims.append(rig.steps * rig.dt)
+        rig.close()
+    print(f"  carries with pose noise (sigma_t 20 mm, sigma_r 20 deg): {grasped}/{n} grasped")
+    if drifts:
+        d = np.array(drifts)
+        row("carry drift median (mm)", np.median(d[:, 0]), "<= 0.5 mm", "mm")
+        row("carry drift median (deg)", np.median(d[:, 1]), "<= 0.5 deg", "deg")
+        row("carry drift 95th percentile (mm)", np.percentile(d[:, 0], 95), "<= 2 mm", "mm")
+        row("carry drift 95th percentile (deg)", np.percentile(d[:, 1], 95), "<= 2 deg", "deg")
+    row("hard: wall time per simulated second at 0.5 ms", sum(walls) / sum(sims), "", "s/s")
+
+    print("Soft hand on the brick (floating hand)")
+    rig = Rig("soft")
+    t0 = time.perf_counter()
+    grasp(rig, preshape_kpa=25.0)
+    contacts = rig.client.getContactPoints(rig.body, rig.brick_id)
+    finger_contacts = [pt for pt in contacts if pt[3] in set(rig.hand.finger_links)]
+    lifted = rig.X_WO()[2, 3] - TABLE.top_height
+    row(
+        "soft: brick height above the table after close and 10 cm lift",
+        lifted * 1e3,
+        "> 50 mm",
+        "mm",
+    )
+    row("soft: finger-brick contact points", len(finger_contacts), "> 0", "")
+    render(
+        rig, "soft hand", rig.X_WO()[:3, 3], figs / "soft_hand_closed_on_brick_front_and_side.png"
+    )
+    row(
+        "soft: wall time per simulated second at 0.5 ms", rig.wall / (rig.steps * rig.dt), "", "s/s"
+    )
+    rig.close()
+    print(f"  total {time.perf_counter() - t0:.1f} s for the soft grasp")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,240 @@
+"""A floating hand and one brick on the table: the component-level rig that measures the hands.
+
+The hand is loaded alone (its flange a free body) and moved along scripted paths by a fixed
+constraint to the world, like an arm whose wrist follows its trajectory: no arm dynamics, no
+kinematic error, so what moves the brick in the hand is the hand alone. Poses are world-frame
+4x4 matrices, metres; E is the hand's tool frame.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..geometry import invert, rot_z, se3
+from ..models import brick_model
+from ..params import BRICK, TABLE
+from .bodies import create_brick, create_table, pose_from_pybullet, pose_to_pybullet
+from .hands import hand_class, urdf_frame_link
+from .scene import _quiet_native_output, connect
+
+#: E pointing down (E's z = -world z), E's x along world x.
+R_DOWN = np.diag([1.0, -1.0, -1.0])
+
+
+@dataclass
+class Rig:
+    """A pybullet world with the table, a brick and a floating hand of ``kind``."""
+
+    kind: str = "soft"
+    dt: float = 1.0 / 2000.0
+    solver_iterations: int = 50
+    hand_params: object = None
+    gravity: bool = True
+    brick: bool = True
+    brick_xy_yaw: tuple[float, float, float] = (
+        0.0,
+        0.0,
+        0.0,
+    )  # offset from the hand's axis, m, rad
+    client: object = field(init=False)
+    steps: int = field(init=False, default=0)
+    wall: float = field(init=False, default=0.0)
+
+    def __post_init__(self):
+        c = self.client = connect()
+        c.setGravity(0, 0, -9.81 if self.gravity else 0.0)
+        c.setPhysicsEngineParameter(
+            fixedTimeStep=self.dt, numSolverIterations=self.solver_iterations
+        )
+        self.table = create_table(c, visual=True)
+        cls = hand_class(self.kind)
+        text = (
+            '<?xml version="1.0"?><robot name="floating_hand">'
+            + urdf_frame_link("flange", 0.5, 1e-3)
+            + (
+                cls.urdf("flange")
+                if self.hand_params is None
+                else cls.urdf("flange", self.hand_params)
+            )
+            + "</robot>"
+        )
+        path = Path(tempfile.gettempdir()) / f"softgrasp_rig_{self.kind}_{abs(hash(text))}.urdf"
+        path.write_text(text)
+        from ..params import HARD_GRIPPER, SOFT_HAND
+
+        self.length = (
+            self.hand_params or (SOFT_HAND if self.kind == "soft" else HARD_GRIPPER)
+        ).length
+        self.X_WE = se3(R_DOWN, (TABLE.centre_xy[0], TABLE.centre_xy[1], TABLE.top_height + 0.25))
+        pos, quat = pose_to_pybullet(self.X_WF)
+        with _quiet_native_output():
+            self.body = c.loadURDF(str(path), pos, quat, flags=c.URDF_USE_INERTIA_FROM_FILE)
+        self.hand = (
+            cls(c, self.body) if self.hand_params is None else cls(c, self.body, self.hand_params)
+        )
+        self.tool_link = [
+            j
+            for j in range(c.getNumJoints(self.body))
+            if c.getJointInfo(self.body, j)[12].decode() == "tool"
+        ][0]
+        self.cid = c.createConstraint(
+            self.body,
+            -1,
+            -1,
+            -1,
+            c.JOINT_FIXED,
+            [0, 0, 0],
+            [0, 0, 0],
+            pos,
+            childFrameOrientation=quat,
+        )
+        c.changeConstraint(self.cid, pos, quat, maxForce=2000)
+        self.brick_id = None
+        if self.brick:
+            x, y, yaw = self.brick_xy_yaw
+            # The brick's width (its y) along E's x, the closing direction.
+            X_WO = se3(
+                rot_z(np.pi / 2 + yaw),
+                (
+                    TABLE.centre_xy[0] + x,
+                    TABLE.centre_xy[1] + y,
+                    TABLE.top_height + BRICK.height / 2,
+                ),
+            )
+            self.brick_id = create_brick(c, brick_model(), X_WO, (0.98, 0.78, 0.05, 1.0))
+
+    @property
+    def X_WF(self) -> np.ndarray:
+        return self.X_WE @ se3(None, (0, 0, -self.length))
+
+    def close(self):
+        self.client.disconnect()
+
+    def set_hand(self, X_WE: np.ndarray, teleport: bool = False) -> None:
+        """Move the hand's constraint to put E at ``X_WE`` (``teleport``: put the hand there now)."""
+        self.X_WE = X_WE
+        pos, quat = pose_to_pybullet(self.X_WF)
+        if teleport:
+            self.client.resetBasePositionAndOrientation(self.body, pos, quat)
+            self.client.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0])
+        self.client.changeConstraint(self.cid, pos, quat, maxForce=2000)
+
+    def step(self, n: int = 1, each=None) -> None:
+        t = time.perf_counter()
+        for _ in range(n):
+            self.hand.before_step(self.dt)
+            if each is not None:
+                each()
+            self.client.stepSimulation()
+        self.wall += time.perf_counter() - t
+        self.steps += n
+
+    def wait(self, seconds: float, each=None) -> None:
+        self.step(int(round(seconds / self.dt)), each)
+
+    def move(self, X_to: np.ndarray, speed: float, accel: float = 1.5, each=None) -> None:
+        """Straight line to ``X_to`` on a trapezoidal speed profile (``speed`` m/s, ``accel`` m/s^2)."""
+        p0, p1 = self.X_WE[:3, 3].copy(), X_to[:3, 3]
+        d = float(np.linalg.norm(p1 - p0))
+        if d < 1e-9:
+            return
+        ta = min(speed / accel, np.sqrt(d / accel))
+        v = accel * ta
+        T = 2 * ta + max(0.0, (d - accel * ta * ta) / v)
+        for k in range(1, int(np.ceil(T / self.dt)) + 1):
+            t = min(k * self.dt, T)
+            if t < ta:
+                s = 0.5 * accel * t * t
+            elif t > T - ta:
+                s = d - 0.5 * accel * (T - t) ** 2
+            else:
+                s = 0.5 * accel * ta * ta + v * (t - ta)
+            X = X_to.copy()
+            X[:3, 3] = p0 + (p1 - p0) * (s / d)
+            self.set_hand(X)
+            self.step(1, each)
+
+    def true_tool_pose(self) -> np.ndarray:
+        s = self.client.getLinkState(self.body, self.tool_link, computeForwardKinematics=True)
+        return pose_from_pybullet(s[4], s[5])
+
+    def X_WO(self) -> np.ndarray:
+        return pose_from_pybullet(*self.client.getBasePositionAndOrientation(self.brick_id))
+
+    def X_EO(self) -> np.ndarray:
+        return invert(self.true_tool_pose()) @ self.X_WO()
+
+    def penetration(self) -> float:
+        depth = 0.0
+        for pt in self.client.getContactPoints(self.body, self.brick_id):
+            depth = max(depth, -pt[8])
+        return depth
+
+
+def pose_change(X0: np.ndarray, X1: np.ndarray) -> tuple[float, float]:
+    """(mm, deg) between two poses."""
+    d = np.linalg.norm(X1[:3, 3] - X0[:3, 3]) * 1e3
+    a = np.degrees(Rotation.from_matrix(X0[:3, :3].T @ X1[:3, :3]).magnitude())
+    return float(d), float(a)
+
+
+def grasp_height(
+    kind: str, p, preshape_kpa: float = 0.0, tip_clearance: float | None = None
+) -> float:
+    """z of E above the table at the grasp pose: the hard tips ``tip_clearance`` above the table
+    (default 8 mm); the soft hand's pre-shaped tips 2 mm above it."""
+    from .hands import free_tip_clearance
+
+    if kind == "hard":
+        return 0.008 if tip_clearance is None else tip_clearance
+    return (0.002 if tip_clearance is None else tip_clearance) - free_tip_clearance(preshape_kpa, p)
+
+
+def grasp(
+    rig: Rig,
+    preshape_kpa: float = 0.0,
+    close_time: float = 1.0,
+    lift: float = 0.10,
+    speed: float = 0.15,
+) -> None:
+    """Descend from 5 cm above onto the brick (pre-shaped), close, lift ``lift``."""
+    p = rig.hand.params
+    z = TABLE.top_height + grasp_height(rig.kind, p, preshape_kpa)
+    x, y = TABLE.centre_xy
+    X = se3(R_DOWN, (x, y, z))
+    rig.set_hand(X @ se3(None, (0, 0, -0.05)), teleport=True)
+    rig.hand.preshape(preshape_kpa)
+    rig.wait(0.3)
+    rig.move(X, speed)
+    rig.hand.close()
+    rig.wait(close_time)
+    rig.move(X @ se3(None, (0, 0, -lift)), speed)
+    rig.wait(0.2)
+
+
+def carry(
+    rig: Rig,
+    distance: float = 0.3,
+    speed: float = 0.3,
+    accel: float = 1.5,
+    descend: float = 0.05,
+    descend_speed: float = 0.03,
+) -> None:
+    """An arm-like carry: across the table and back along world y and x, then a slow descent."""
+    X0 = rig.X_WE.copy()
+    for d in ((0, distance), (distance * 0.7, 0)):
+        X = rig.X_WE.copy()
+        X[:3, 3] += (d[0], d[1] - (distance if d[0] else 0) * 0, 0)
+        rig.move(X, speed, accel)
+    rig.wait(0.2)
+    X = rig.X_WE.copy()
+    X[:3, 3] += (0, 0, -descend)
+    rig.move(X, descend_speed, accel)
+    rig.wait(0.1)
+    del X0
