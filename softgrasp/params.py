@@ -305,11 +305,24 @@ class SoftHandParams:
     patch: (2/3) mu a (uniform pressure; Ciocarlie, Lackner, Allen, "Soft finger model with adaptive
     contact geometry", World Haptics 2007) = 0.004 m.
 
-    Palm post: a rigid column under the palm, ending ``post_bottom_above_E`` above E, on the hand's
-    axis. It is the third contact that stops the brick swinging about its long axis between the
-    fingertips (the fingertips pull the brick up against it). Its real counterpart is the hub the
-    four finger mounts are screwed to, extended downwards by a printed stand-off with a rubber foot;
-    the paper's Fig. 1b shows no such part, so it is an addition of this model (see ``bench_hands``).
+    Enveloping geometry (a hardware design for the 2x4 brick, not fitted to any experiment):
+    - Splayed mount: each finger leaves the palm tilted outwards by ``mount_splay`` (an angled
+      mounting block, as modular PneuNet grippers bolt fingers to a hub at a chosen angle). A
+      constant-curvature finger whose root points beta outwards has its tip pointing straight down
+      again at a curl of 2 beta, directly below its root, and lower than when open (its chord grows
+      from L cos beta to L sin(beta)/beta). So the roots sit one half-thickness outside the brick's
+      faces (``root_radius``) and the splay follows from the paper's 130 mm open span (Fig. 3c, here
+      between facing fingertips' inner faces): the distal segments then meet the brick's side faces
+      flat and vertical, low on the face, instead of rising over the top edge as straight-mounted
+      curling fingers do (a 100 mm finger rises 19-27 mm while its tip travels 49 mm inwards).
+    - Palm post: a rigid column under the palm on the hand's axis, its foot ``post_gap`` above the
+      stud tops at the grasp pose: the brick's top meets it if the brick is pushed up or tips about
+      its long axis. Real counterpart: the hub the four finger mounts are screwed to, extended by a
+      printed stand-off with a rubber foot (the paper's Fig. 1b shows no such part: an addition).
+    - Grasp height: E so that the fingertips meet the faces ``tip_clearance`` above the table.
+    - Full pressure 100 kPa: the pressure at which the finger's blocked force is calibrated (SoMo),
+      so no extrapolation; it curls a free finger 2.2 rad, over twice the 2 beta = 1.0 rad at which
+      the tips seat on the faces, and the rest of the curl is squeeze.
     Hand frame E: on the hand's axis at the level of the open fingertips, z along the fingers
     (away from the palm), x across the two finger pairs; the flange F is ``length`` above E.
     """
@@ -322,7 +335,7 @@ class SoftHandParams:
     finger_thickness: float = 0.017  # m in the bending plane (SoMo: 0.34 / 20)
     finger_mass: float = 0.0294  # kg, 10 x 2.94 g (SoMo)
     open_span: float = 0.130  # m between opposing fingertips' inner faces, open (paper Fig. 3c)
-    palm_radius: float = 0.080
+    palm_radius: float = 0.045  # m, a hub just wider than the finger roots
     palm_height: float = 0.030
     palm_mass: float = 0.30
     tip_stiffness_bend: float = 6.1  # N/m at the tip, in the bending plane (SoMo / Abondance 2020)
@@ -336,7 +349,7 @@ class SoftHandParams:
     # off-axis joint's 1.1 N m/rad, 1.2e-5 keeps sqrt(k / I) dt at 1.3 at pybullet's default 1/240 s
     # step (0.15 at 0.5 ms). It slows the fingers' fastest modes and leaves statics untouched.
     armature: float = 1.2e-5
-    max_pressure_kpa: float = 74.0  # free fingertips reach the hand's axis (see the docstring)
+    max_pressure_kpa: float = 100.0  # SoMo's calibration pressure (see the docstring)
     inflate_time: float = 0.5  # s, the pressure ramps linearly (valve and line delay)
     lateral_friction: float = 1.2  # finger against ABS (pair coefficient)
     spinning_friction: float = 0.004  # m, (2/3) mu a of the pad's patch, pair coefficient
@@ -346,15 +359,47 @@ class SoftHandParams:
         0.024,
         0.040,
     )  # m along E's x, y; inside the stud field's 32 x 64
-    post_bottom_above_E: float = 0.0241  # m: the post's foot 1 mm above the stud tops when the 25 kPa pre-shaped tips stand 2 mm above the table
+    post_gap: float = (
+        0.0  # m between the post's foot and the stud tops at the grasp pose (touching)
+    )
+    tip_clearance: float = 0.003  # m: the tips seat on the faces this far above the table
     post_friction: float = 0.8  # rubber foot on ABS (pair coefficient)
+    post_spinning_friction: float = 0.0027  # m, (2/3) mu a over a 5 mm-radius foot patch
     rgba: tuple[float, float, float, float] = (0.62, 0.32, 0.86, 1.0)  # violet tinted silicone
     palm_rgba: tuple[float, float, float, float] = (0.15, 0.15, 0.17, 1.0)
 
     @property
+    def root_radius(self) -> float:
+        """m from the hand's axis to a finger root's centre line: half a thickness outside the
+        brick's face, where the tip of a finger curled by 2 beta lands (see the docstring)."""
+        return BRICK.width / 2 + self.finger_thickness / 2
+
+    @property
+    def mount_splay(self) -> float:
+        """rad, outward tilt of a finger at its root: the open tips' inner faces ``open_span`` apart."""
+        reach = self.open_span / 2 + self.finger_thickness / 2 - self.root_radius
+        return float(np.arcsin(reach / self.finger_length))
+
+    @property
     def length(self) -> float:
-        """Flange to E (palm plus fingers), metres."""
-        return self.palm_height + self.finger_length
+        """Flange to E (palm plus the open fingers' height), metres."""
+        return self.palm_height + self.finger_length * np.cos(self.mount_splay)
+
+    @property
+    def seat_drop(self) -> float:
+        """m the tips go down from E while curling by 2 beta onto the faces."""
+        b = self.mount_splay
+        return self.finger_length * (np.sin(b) / b - np.cos(b))
+
+    @property
+    def grasp_height(self) -> float:
+        """m of E above the table at the grasp pose."""
+        return self.tip_clearance + self.seat_drop
+
+    @property
+    def post_bottom_above_E(self) -> float:
+        """m from E up to the post's foot."""
+        return BRICK.height + BRICK.stud_height + self.post_gap - self.grasp_height
 
     @property
     def segment_length(self) -> float:

@@ -21,7 +21,7 @@ from ..models import brick_model
 from ..params import BRICK, TABLE
 from .bodies import create_brick, create_table, pose_from_pybullet, pose_to_pybullet
 from .hands import hand_class, urdf_frame_link
-from .scene import _quiet_native_output, connect
+from .scene import quiet_native_output, connect
 
 #: E pointing down (E's z = -world z), E's x along world x.
 R_DOWN = np.diag([1.0, -1.0, -1.0])
@@ -73,7 +73,7 @@ class Rig:
         ).length
         self.X_WE = se3(R_DOWN, (TABLE.centre_xy[0], TABLE.centre_xy[1], TABLE.top_height + 0.25))
         pos, quat = pose_to_pybullet(self.X_WF)
-        with _quiet_native_output():
+        with quiet_native_output():
             self.body = c.loadURDF(str(path), pos, quat, flags=c.URDF_USE_INERTIA_FROM_FILE)
         self.hand = (
             cls(c, self.body) if self.hand_params is None else cls(c, self.body, self.hand_params)
@@ -138,12 +138,16 @@ class Rig:
     def wait(self, seconds: float, each=None) -> None:
         self.step(int(round(seconds / self.dt)), each)
 
-    def move(self, X_to: np.ndarray, speed: float, accel: float = 1.5, each=None) -> None:
-        """Straight line to ``X_to`` on a trapezoidal speed profile (``speed`` m/s, ``accel`` m/s^2)."""
+    def move(
+        self, X_to: np.ndarray, speed: float, accel: float = 1.5, each=None, stop=None
+    ) -> bool:
+        """Straight line to ``X_to`` on a trapezoidal speed profile (``speed`` m/s, ``accel`` m/s^2);
+        ``stop()`` returning True ends the move where the hand is (a guarded move). True if it
+        was stopped."""
         p0, p1 = self.X_WE[:3, 3].copy(), X_to[:3, 3]
         d = float(np.linalg.norm(p1 - p0))
         if d < 1e-9:
-            return
+            return False
         ta = min(speed / accel, np.sqrt(d / accel))
         v = accel * ta
         T = 2 * ta + max(0.0, (d - accel * ta * ta) / v)
@@ -159,6 +163,10 @@ class Rig:
             X[:3, 3] = p0 + (p1 - p0) * (s / d)
             self.set_hand(X)
             self.step(1, each)
+            if stop is not None and stop():
+                self.set_hand(self.true_tool_pose())
+                return True
+        return False
 
     def true_tool_pose(self) -> np.ndarray:
         s = self.client.getLinkState(self.body, self.tool_link, computeForwardKinematics=True)
@@ -184,57 +192,67 @@ def pose_change(X0: np.ndarray, X1: np.ndarray) -> tuple[float, float]:
     return float(d), float(a)
 
 
-def grasp_height(
-    kind: str, p, preshape_kpa: float = 0.0, tip_clearance: float | None = None
-) -> float:
+def grasp_height(kind: str, p, tip_clearance: float | None = None) -> float:
     """z of E above the table at the grasp pose: the hard tips ``tip_clearance`` above the table
-    (default 8 mm); the soft hand's pre-shaped tips 2 mm above it."""
-    from .hands import free_tip_clearance
-
+    (default 8 mm); for the soft hand ``SoftHandParams.grasp_height`` (its tips seat on the brick's
+    faces ``tip_clearance`` above the table, the post's foot on the stud tops)."""
     if kind == "hard":
         return 0.008 if tip_clearance is None else tip_clearance
-    return (0.002 if tip_clearance is None else tip_clearance) - free_tip_clearance(preshape_kpa, p)
+    return p.grasp_height
+
+
+def contact_force(rig: Rig) -> float:
+    """N, the summed normal force between the hand and the brick."""
+    return float(sum(pt[9] for pt in rig.client.getContactPoints(rig.body, rig.brick_id)))
 
 
 def grasp(
     rig: Rig,
-    preshape_kpa: float = 0.0,
     close_time: float = 1.0,
     lift: float = 0.10,
-    speed: float = 0.15,
-) -> None:
-    """Descend from 5 cm above onto the brick (pre-shaped), close, lift ``lift``."""
+    speed: float = 0.05,
+    guard: float = 0.5,
+    overshoot: float = 0.002,
+) -> bool:
+    """Descend from 5 cm above to the grasp pose over the hand's axis, guarded (the descent stops
+    once the hand presses on the brick with ``guard`` N: a finger landing on it, or the post on
+    the studs), close, lift ``lift``. False if the guard stopped the descent."""
     p = rig.hand.params
-    z = TABLE.top_height + grasp_height(rig.kind, p, preshape_kpa)
+    z = TABLE.top_height + grasp_height(rig.kind, p)
     x, y = TABLE.centre_xy
     X = se3(R_DOWN, (x, y, z))
     rig.set_hand(X @ se3(None, (0, 0, -0.05)), teleport=True)
-    rig.hand.preshape(preshape_kpa)
-    rig.wait(0.3)
-    rig.move(X, speed)
+    rig.wait(0.2)
+    if rig.kind == "soft":
+        # Guarded descent to the post: aim ``overshoot`` below the planned pose, stop when the post
+        # (or a finger) presses on the brick.
+        X = X @ se3(None, (0, 0, overshoot))
+    stopped = rig.move(X, speed, stop=lambda: contact_force(rig) > guard)
+    stopped = stopped and rig.kind == "hard"
     rig.hand.close()
     rig.wait(close_time)
-    rig.move(X @ se3(None, (0, 0, -lift)), speed)
+    rig.move(rig.X_WE @ se3(None, (0, 0, -lift)), speed, accel=0.5)
     rig.wait(0.2)
+    return not stopped
+
+
+def held(rig: Rig) -> bool:
+    """The brick is off the table (lifted with the hand)."""
+    return bool(rig.X_WO()[2, 3] - TABLE.top_height > 0.05)
 
 
 def carry(
     rig: Rig,
     distance: float = 0.3,
     speed: float = 0.3,
-    accel: float = 1.5,
+    accel: float = 0.5,
     descend: float = 0.05,
     descend_speed: float = 0.03,
 ) -> None:
-    """An arm-like carry: across the table and back along world y and x, then a slow descent."""
-    X0 = rig.X_WE.copy()
-    for d in ((0, distance), (distance * 0.7, 0)):
+    """An arm-like carry: ``distance`` along world y, then back 0.7 of it along x, then a slow
+    descent (``accel`` m/s^2 on every leg)."""
+    for d in ((0.0, distance, 0.0), (distance * 0.7, 0.0, 0.0), (0.0, 0.0, -descend)):
         X = rig.X_WE.copy()
-        X[:3, 3] += (d[0], d[1] - (distance if d[0] else 0) * 0, 0)
-        rig.move(X, speed, accel)
-    rig.wait(0.2)
-    X = rig.X_WE.copy()
-    X[:3, 3] += (0, 0, -descend)
-    rig.move(X, descend_speed, accel)
-    rig.wait(0.1)
-    del X0
+        X[:3, 3] += d
+        rig.move(X, speed if d[2] == 0 else descend_speed, accel)
+        rig.wait(0.2)

@@ -108,7 +108,7 @@ def urdf_joint(
 
 def soft_hand_urdf(parent: str, p: SoftHandParams = SOFT_HAND) -> str:
     """Palm, post and fingers below link ``parent`` (the flange F); the tool link ``tool`` is at E."""
-    post_h = p.finger_length - p.post_bottom_above_E
+    post_h = p.length - p.palm_height - p.post_bottom_above_E
     post = ((p.post_size[0], p.post_size[1], post_h), (0, 0, p.palm_height + post_h / 2))
     parts = [
         urdf_box_link(
@@ -123,7 +123,7 @@ def soft_hand_urdf(parent: str, p: SoftHandParams = SOFT_HAND) -> str:
     ]
     seg = p.segment_length
     size = (p.finger_thickness, p.finger_width, seg)
-    r_base = p.open_span / 2 + p.finger_thickness / 2
+    r_base = p.root_radius
     m_seg = p.finger_mass / p.n_segments
     for f in range(p.n_fingers):
         # Two pairs facing each other across E's x; the fingers of a pair side by side along y.
@@ -133,7 +133,9 @@ def soft_hand_urdf(parent: str, p: SoftHandParams = SOFT_HAND) -> str:
         for s in range(p.n_segments):
             name, knuckle = f"finger{f}_seg{s}", f"finger{f}_knuckle{s}"
             if s == 0:
-                xyz, rpy = (side * r_base, y, p.palm_height), (0, 0, 0.0 if side > 0 else np.pi)
+                # Splayed outwards by ``mount_splay`` (about the finger frame's y after the yaw).
+                xyz = (side * r_base, y, p.palm_height)
+                rpy = (0, p.mount_splay, 0.0 if side > 0 else np.pi)
             else:
                 xyz, rpy = (0, 0, seg), (0, 0, 0)
             # Bending about -y of the finger's frame (x radial, outwards): a positive angle curls the
@@ -226,9 +228,10 @@ def slot_for(width: float, p: HardGripperParams = HARD_GRIPPER, margin: float = 
 
 def free_curl(kpa: float, p: SoftHandParams = SOFT_HAND) -> np.ndarray:
     """(n_segments + 1, 2) points of an unloaded finger's centre line at pressure ``kpa``, from its
-    root: (inwards, downwards) in metres; every bending joint turns by tau / k, gravity neglected."""
+    root: (inwards, downwards) in metres in the hand (the root splayed outwards by
+    ``mount_splay``); every bending joint turns by tau / k, gravity neglected."""
     theta = p.torque_per_kpa * kpa / p.stiffness
-    angles = theta * np.arange(1, p.n_segments + 1)
+    angles = theta * np.arange(1, p.n_segments + 1) - p.mount_splay
     seg = p.segment_length
     pts = np.zeros((p.n_segments + 1, 2))
     pts[1:, 0] = np.cumsum(seg * np.sin(angles))
@@ -238,20 +241,8 @@ def free_curl(kpa: float, p: SoftHandParams = SOFT_HAND) -> np.ndarray:
 
 def free_fingertip(kpa: float, p: SoftHandParams = SOFT_HAND) -> tuple[float, float]:
     """(inwards, upwards) displacement in metres of an unloaded fingertip at pressure ``kpa``."""
-    tip = free_curl(kpa, p)[-1]
-    return float(tip[0]), float(p.finger_length - tip[1])
-
-
-def free_tip_clearance(kpa: float, p: SoftHandParams = SOFT_HAND) -> float:
-    """How far (m) an unloaded finger's lowest point at pressure ``kpa`` is above the open
-    fingertips' level (E): the lower of the tip face's two corners (the finger is
-    ``finger_thickness`` thick, so a curled tip's outer corner hangs below its centre line)."""
-    tip = free_curl(kpa, p)[-1]
-    theta = free_bending_angle(kpa, p)
-    half = p.finger_thickness / 2
-    # Corners of the tip face: centre line +/- half the thickness along the face's in-plane normal.
-    lowest = max(tip[1] + half * np.sin(theta), tip[1] - half * np.sin(theta))
-    return float(p.finger_length - lowest)
+    tip, open_tip = free_curl(kpa, p)[-1], free_curl(0.0, p)[-1]
+    return float(tip[0] - open_tip[0]), float(open_tip[1] - tip[1])
 
 
 def free_bending_angle(kpa: float, p: SoftHandParams = SOFT_HAND) -> float:
@@ -332,7 +323,9 @@ class SoftHand(_Hand):
             client,
             body,
             self.post_link,
-            body_coefficients(PairFriction(p.post_friction), BRICK_SURFACE),
+            body_coefficients(
+                PairFriction(p.post_friction, p.post_spinning_friction), BRICK_SURFACE
+            ),
         )
         self.pressure_kpa = 0.0
         self._target_kpa = 0.0
@@ -478,7 +471,7 @@ def settle_check(p: SoftHandParams, dt: float, seconds: float = 0.3) -> None:
     box and step ``seconds``: raise HandParameterError if a finger explodes (non-finite or runaway
     joint speed, angles past their limits) or passes through the box (penetration over 2 mm).
     Cached per parameter set and time step."""
-    from .scene import _quiet_native_output, connect
+    from .scene import quiet_native_output, connect
 
     # A-priori stability of the explicit springs: sqrt(k / I) dt < 2 on the stiffest joint.
     inertia = p.finger_mass / p.n_segments * p.segment_length**2 / 3 + p.armature
@@ -503,7 +496,7 @@ def settle_check(p: SoftHandParams, dt: float, seconds: float = 0.3) -> None:
         )
         path = Path(tempfile.gettempdir()) / f"softgrasp_settle_{abs(hash(p))}.urdf"
         path.write_text(text)
-        with _quiet_native_output():
+        with quiet_native_output():
             body = c.loadURDF(
                 str(path),
                 [0, 0, 0.5],
@@ -511,15 +504,13 @@ def settle_check(p: SoftHandParams, dt: float, seconds: float = 0.3) -> None:
                 useFixedBase=True,
                 flags=c.URDF_USE_INERTIA_FROM_FILE,
             )
-        # A brick-wide block from the open tips' level up to just below the post: the closing
-        # fingertips meet its faces.
-        height = max(p.post_bottom_above_E - 0.001, 0.01)
-        half = [BRICK.width / 2, BRICK.length / 2, height / 2]
+        # A brick-sized block where the brick is at the grasp pose: the closing fingers seat on its faces.
+        half = [BRICK.width / 2, BRICK.length / 2, BRICK.height / 2]
         box = c.createMultiBody(
             0,
             c.createCollisionShape(c.GEOM_BOX, halfExtents=half),
             -1,
-            [0, 0, 0.5 - p.length + height / 2],
+            [0, 0, 0.5 - p.length - p.grasp_height + BRICK.height / 2],
         )
         hand = SoftHand(c, body, p, check=False)
         hand.close()
