@@ -1,6 +1,6 @@
 """Hand benchmark: the soft finger and Baxter's gripper measured against their component sources.
 
-    .venv/bin/python benchmarks/bench_hands.py [--grasps 10] [--quick]
+    .venv/bin/python benchmarks/bench_hands.py [--grasps 50] [--quick]
 
 A floating hand (no arm) and one brick (``softgrasp.sim.hand_rig``), 0.5 ms steps, 50 solver
 iterations, single-threaded. Prints, each beside its source:
@@ -19,14 +19,14 @@ figures/soft_hand_closed_on_brick_front_and_side.png.
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
-from softgrasp.geometry import se3
+from softgrasp.geometry import invert, se3
 from softgrasp.nb import figures_dir
 from softgrasp.params import BRICK, HARD_GRIPPER, SOFT_HAND, TABLE
-from softgrasp.sim.hand_rig import R_DOWN, Rig, carry, grasp, pose_change
+from softgrasp.sim.hand_rig import R_DOWN, Rig, carry, grasp, held, pose_change
 from softgrasp.sim.hands import free_bending_angle, slot_for
 
 
@@ -203,9 +203,10 @@ def render(rig, name: str, target, path):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--grasps", type=int, default=10)
+    ap.add_argument("--grasps", type=int, default=50)
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
+    n_draws = 3 if args.quick else args.grasps
     figs = figures_dir()
     rows = []
 
@@ -304,53 +305,123 @@ def main():
     )
     rig.close()
 
-    rng = np.random.default_rng(2016)
-    drifts, walls, sims, grasped = [], [], [], 0
-    n = 3 if args.quick else args.grasps
-    for _ in range(n):
-        dx, dy = rng.normal(0, 0.020, 2)
-        dth = rng.normal(0, np.radians(20))
-        rig = Rig("hard", brick_xy_yaw=(dx, dy, dth))
-        grasp(rig)
-        if rig.X_WO()[2, 3] - TABLE.top_height > 0.05:
-            grasped += 1
-            X0 = rig.X_EO()
-            carry(rig)
-            drifts.append(pose_change(X0, rig.X_EO()))
-        walls.append(rig.wall)
-        sims.append(rig.steps * rig.dt)
-        rig.close()
-    print(f"  carries with pose noise (sigma_t 20 mm, sigma_r 20 deg): {grasped}/{n} grasped")
-    if drifts:
-        d = np.array(drifts)
-        row("carry drift median (mm)", np.median(d[:, 0]), "<= 0.5 mm", "mm")
-        row("carry drift median (deg)", np.median(d[:, 1]), "<= 0.5 deg", "deg")
-        row("carry drift 95th percentile (mm)", np.percentile(d[:, 0], 95), "<= 2 mm", "mm")
-        row("carry drift 95th percentile (deg)", np.percentile(d[:, 1], 95), "<= 2 deg", "deg")
-    row("hard: wall time per simulated second at 0.5 ms", sum(walls) / sum(sims), "", "s/s")
+    rows_h = noise_trials("hard", draws(n_draws))
+    report_noise("hard", rows_h, row)
 
-    print("Soft hand on the brick (floating hand)")
-    rig = Rig("soft")
-    t0 = time.perf_counter()
-    grasp(rig, preshape_kpa=25.0)
-    contacts = rig.client.getContactPoints(rig.body, rig.brick_id)
-    finger_contacts = [pt for pt in contacts if pt[3] in set(rig.hand.finger_links)]
-    lifted = rig.X_WO()[2, 3] - TABLE.top_height
-    row(
-        "soft: brick height above the table after close and 10 cm lift",
-        lifted * 1e3,
-        "> 50 mm",
-        "mm",
+    print("Soft hand on the brick (floating hand, splayed fingers, post on the studs)")
+    print(
+        f"  root radius {p.root_radius * 1e3:.2f} mm, splay {np.degrees(p.mount_splay):.1f} deg, "
+        f"seat at {np.degrees(2 * p.mount_splay):.1f} deg of curl "
+        f"({2 * p.mount_splay / (10 * p.torque_per_kpa / p.stiffness):.0f} kPa), "
+        f"grasp height {p.grasp_height * 1e3:.1f} mm, post foot {p.post_bottom_above_E * 1e3:.1f} mm above E"
     )
-    row("soft: finger-brick contact points", len(finger_contacts), "> 0", "")
+    rig = soft_grasp_rig()
+    contacts = rig.client.getContactPoints(rig.body, rig.brick_id)
+    fingers = set(int(v) for v in rig.hand.segment_links().ravel())
+    on_faces = [pt for pt in contacts if pt[3] in fingers]
+    X_WO = rig.X_WO()
+    local = [invert(X_WO) @ np.r_[pt[6], 1.0] for pt in on_faces]
+    side = [abs(abs(q[1]) - BRICK.width / 2) < 0.002 for q in local]
+    row("soft: finger contacts on the brick's side faces", sum(side), f"all {len(on_faces)}", "")
+    row(
+        "soft: finger grip force (sum of normal forces)",
+        sum(pt[9] for pt in on_faces),
+        "",
+        "N",
+    )
     render(
         rig, "soft hand", rig.X_WO()[:3, 3], figs / "soft_hand_closed_on_brick_front_and_side.png"
     )
-    row(
-        "soft: wall time per simulated second at 0.5 ms", rig.wall / (rig.steps * rig.dt), "", "s/s"
-    )
     rig.close()
-    print(f"  total {time.perf_counter() - t0:.1f} s for the soft grasp")
+    rig = soft_grasp_rig()
+    pull = onset(rig, "force", 2, rate=2.0, limit=10.0)
+    row("soft: pull-out force along the fingers", pull or np.nan, "> brick weight 0.157 N", "N")
+    rig.close()
+    for ax_i, name in ((0, "E's x (closing direction)"), (1, "E's y (long axis)"), (2, "E's z")):
+        rig = soft_grasp_rig()
+        t = onset(rig, "torque", ax_i, rate=0.05, limit=0.3)
+        row(f"soft: torque about {name} at which the brick turns", t or np.nan, "", "N m")
+        rig.close()
+    rows_s = noise_trials("soft", draws(n_draws))
+    report_noise("soft", rows_s, row)
+    gh = sum(r[0] for r in rows_h) / len(rows_h)
+    gs = sum(r[0] for r in rows_s) / len(rows_s)
+    row(
+        "grasp success under noise, soft minus hard (points)",
+        100 * (gs - gh),
+        ">= 15 (paper: 78 vs 46-54 %)",
+        "pts",
+    )
+
+
+def draws(n: int, seed: int = 2016):
+    """The paper's pose noise (sigma_t 20 mm in x and y, sigma_r 20 deg in yaw), the same draws for
+    both hands."""
+    rng = np.random.default_rng(seed)
+    return [(*rng.normal(0, 0.020, 2), rng.normal(0, np.radians(20))) for _ in range(n)]
+
+
+def soft_grasp_rig(offset=(0.0, 0.0, 0.0)):
+    rig = Rig("soft", brick_xy_yaw=offset)
+    grasp(rig)
+    return rig
+
+
+def noise_trials(kind: str, offsets):
+    """Per draw: (grasped, in-hand pose after closing relative to the centred brick's
+    [dx, dy, dz mm, yaw, tilt deg], carry drift (mm, deg) or None, wall s, simulated s)."""
+    out = []
+    for off in offsets:
+        rig = Rig(kind, brick_xy_yaw=off)
+        nominal = rig.X_WO()
+        nominal[:2, 3] = TABLE.centre_xy
+        nominal[:3, :3] = Rotation.from_euler("z", np.pi / 2).as_matrix()
+        ok = grasp(rig, lift=0.0)
+        X_EO0 = invert(rig.true_tool_pose()) @ nominal
+        X = invert(X_EO0) @ rig.X_EO()
+        euler = Rotation.from_matrix(X[:3, :3])
+        yaw = np.degrees(euler.as_euler("zyx")[0])
+        tilt = np.degrees(np.arccos(np.clip(X[2, 2], -1, 1)))
+        pose = [*(X[:3, 3] * 1e3), yaw, tilt]
+        rig.move(rig.X_WE @ se3(None, (0, 0, -0.10)), 0.05, accel=0.5)
+        rig.wait(0.2)
+        drift = None
+        if ok and held(rig):
+            X0 = rig.X_EO()
+            carry(rig)
+            drift = pose_change(X0, rig.X_EO()) if held(rig) else None
+        out.append((ok and drift is not None, pose, drift, rig.wall, rig.steps * rig.dt))
+        rig.close()
+    return out
+
+
+def report_noise(kind, rows_, row):
+    n = len(rows_)
+    g = sum(r[0] for r in rows_)
+    row(f"{kind}: grasped and carried under the paper's noise", 100 * g / n, f"of {n} draws", "%")
+    poses = np.array([r[1] for r in rows_ if r[0]])
+    if len(poses):
+        for i, name in enumerate(("dx mm", "dy mm", "dz mm", "yaw deg", "tilt deg")):
+            v = poses[:, i]
+            print(
+                f"  {kind}: in-hand pose after closing, {name:8s} median {np.median(v):8.3f} "
+                f"sd {v.std():7.3f}  5-95 % [{np.percentile(v, 5):8.3f}, {np.percentile(v, 95):8.3f}]"
+            )
+    d = np.array([r[2] for r in rows_ if r[2] is not None])
+    if len(d):
+        row(f"{kind}: carry drift median (mm)", np.median(d[:, 0]), "<= 0.5 mm", "mm")
+        row(f"{kind}: carry drift median (deg)", np.median(d[:, 1]), "<= 0.5 deg", "deg")
+        row(
+            f"{kind}: carry drift 95th percentile (mm)", np.percentile(d[:, 0], 95), "<= 2 mm", "mm"
+        )
+        row(
+            f"{kind}: carry drift 95th percentile (deg)",
+            np.percentile(d[:, 1], 95),
+            "<= 2 deg",
+            "deg",
+        )
+    wall = sum(r[3] for r in rows_) / sum(r[4] for r in rows_)
+    row(f"{kind}: wall time per simulated second at 0.5 ms, 50 iterations", wall, "", "s/s")
 
 
 if __name__ == "__main__":

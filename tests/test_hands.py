@@ -68,7 +68,38 @@ def test_soft_hand_is_open_at_the_stated_span_and_bends_freely_to_tau_over_k(wor
     across = lambda t: (t[0] - t[2]) @ X_WE[:3, 0]  # signed, along the closing direction
     assert across(bent) == pytest.approx(across(tips) - 2 * inwards, abs=0.004)
     rise = (bent[0] - tips[0]) @ -X_WE[:3, 2]
-    assert rise == pytest.approx(upwards, abs=0.002) and upwards > 0.01
+    assert rise == pytest.approx(upwards, abs=0.002)
+
+
+def test_splayed_finger_seats_vertically_on_the_brick_face_lower_than_it_started():
+    # At a curl of twice the splay the free tip points straight down, one half-thickness outside
+    # the brick's face, and has gone down (not up) from the open pose.
+    kpa = 2 * SOFT_HAND.mount_splay * SOFT_HAND.stiffness / (10 * SOFT_HAND.torque_per_kpa)
+    inwards, upwards = free_fingertip(kpa)
+    reach = SOFT_HAND.open_span / 2 + SOFT_HAND.finger_thickness / 2 - SOFT_HAND.root_radius
+    assert inwards == pytest.approx(reach, abs=0.002)
+    assert upwards == pytest.approx(-SOFT_HAND.seat_drop, abs=0.001) and upwards < 0
+    assert kpa < 0.6 * SOFT_HAND.max_pressure_kpa  # the rest of the curl squeezes
+
+
+def test_soft_grasp_closes_on_the_side_faces_with_the_post_on_the_studs():
+    from softgrasp.geometry import invert
+    from softgrasp.params import BRICK
+    from softgrasp.sim.hand_rig import Rig, grasp
+
+    rig = Rig("soft")
+    try:
+        assert grasp(rig, lift=0.06)
+        assert rig.X_WO()[2, 3] - TABLE.top_height > 0.05
+        fingers = set(int(v) for v in rig.hand.segment_links().ravel())
+        pts = [pt for pt in rig.client.getContactPoints(rig.body, rig.brick_id) if pt[3] in fingers]
+        local = np.array([(invert(rig.X_WO()) @ np.r_[pt[6], 1.0])[:3] for pt in pts])
+        assert len(pts) >= 4
+        assert np.allclose(np.abs(local[:, 1]), BRICK.width / 2, atol=0.0015)  # on the side faces
+        assert np.all(np.abs(local[:, 2]) < BRICK.height / 2 - 0.001)  # below the top edge
+        assert rig.penetration() < 0.001
+    finally:
+        rig.close()
 
 
 def test_hard_gripper_fingers_close_together_at_their_speed_until_they_meet(world):

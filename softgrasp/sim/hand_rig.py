@@ -21,7 +21,7 @@ from ..models import brick_model
 from ..params import BRICK, TABLE
 from .bodies import create_brick, create_table, pose_from_pybullet, pose_to_pybullet
 from .hands import hand_class, urdf_frame_link
-from .scene import quiet_native_output, connect
+from .scene import connect, quiet_native_output
 
 #: E pointing down (E's z = -world z), E's x along world x.
 R_DOWN = np.diag([1.0, -1.0, -1.0])
@@ -213,6 +213,7 @@ def grasp(
     speed: float = 0.05,
     guard: float = 0.5,
     overshoot: float = 0.002,
+    retract: float = 0.002,
 ) -> bool:
     """Descend from 5 cm above to the grasp pose over the hand's axis, guarded (the descent stops
     once the hand presses on the brick with ``guard`` N: a finger landing on it, or the post on
@@ -229,11 +230,26 @@ def grasp(
         X = X @ se3(None, (0, 0, overshoot))
     stopped = rig.move(X, speed, stop=lambda: contact_force(rig) > guard)
     stopped = stopped and rig.kind == "hard"
-    rig.hand.close()
-    rig.wait(close_time)
+    if rig.kind == "soft":
+        # Lift off the studs so the closing fingers can slide an off-centre brick to the axis,
+        # close, then seat the post on the studs again (guarded): the third contact.
+        X_seat = rig.X_WE.copy()
+        rig.move(X_seat @ se3(None, (0, 0, -retract)), speed)
+        rig.hand.close()
+        rig.wait(close_time)
+        rig.move(X_seat @ se3(None, (0, 0, overshoot)), 0.01, stop=lambda: post_force(rig) > guard)
+    else:
+        rig.hand.close()
+        rig.wait(close_time)
     rig.move(rig.X_WE @ se3(None, (0, 0, -lift)), speed, accel=0.5)
     rig.wait(0.2)
     return not stopped
+
+
+def post_force(rig: Rig) -> float:
+    """N, the normal force between the soft hand's post (palm link) and the brick."""
+    pts = rig.client.getContactPoints(rig.body, rig.brick_id, rig.hand.post_link)
+    return float(sum(pt[9] for pt in pts))
 
 
 def held(rig: Rig) -> bool:

@@ -471,7 +471,7 @@ def settle_check(p: SoftHandParams, dt: float, seconds: float = 0.3) -> None:
     box and step ``seconds``: raise HandParameterError if a finger explodes (non-finite or runaway
     joint speed, angles past their limits) or passes through the box (penetration over 2 mm).
     Cached per parameter set and time step."""
-    from .scene import quiet_native_output, connect
+    from .scene import connect, quiet_native_output
 
     # A-priori stability of the explicit springs: sqrt(k / I) dt < 2 on the stiffest joint.
     inertia = p.finger_mass / p.n_segments * p.segment_length**2 / 3 + p.armature
