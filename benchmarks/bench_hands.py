@@ -24,8 +24,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from softgrasp.geometry import invert, se3
-from softgrasp.nb import figures_dir
 from softgrasp.params import BRICK, HARD_GRIPPER, SOFT_HAND, TABLE
+from softgrasp.paths import figures_dir
 from softgrasp.sim.hand_rig import R_DOWN, Rig, carry, grasp, held, pose_change
 from softgrasp.sim.hands import free_bending_angle, slot_for
 
@@ -49,6 +49,16 @@ def _finger_rig():
     return rig
 
 
+def _root_frame(rig, f=0):
+    """The finger's root frame in the world (z along the unbent finger, x radially outwards): the
+    splayed mount, not E, is what the finger's stiffness and force are measured against."""
+    link = int(rig.hand.segment_links()[f, 0])
+    s = rig.client.getLinkState(rig.body, link, computeForwardKinematics=True)
+    X = np.eye(4)
+    X[:3, :3] = np.array(rig.client.getMatrixFromQuaternion(s[5])).reshape(3, 3)
+    return X
+
+
 def _tip(rig, f=0):
     segs = rig.hand.segment_links()
     s = rig.client.getLinkState(rig.body, int(segs[f, -1]), computeForwardKinematics=True)
@@ -60,12 +70,14 @@ def free_bending(pressures):
     """Simulated tip angle (rad, tip direction against root direction) at each pressure."""
     rig = _finger_rig()
     out, shapes = [], []
+    rig.wait(0.05)
+    root_z = _root_frame(rig)[:3, 2]
     try:
         for kpa in pressures:
             rig.hand.set_pressure(kpa)
             rig.wait(0.6 + SOFT_HAND.inflate_time * kpa / SOFT_HAND.max_pressure_kpa)
             _, R = _tip(rig)
-            root = rig.true_tool_pose()[:3, 2]
+            root = root_z
             out.append(float(np.arccos(np.clip(R[:, 2] @ root, -1, 1))))
             segs = rig.hand.segment_links()[0]
             pts = [
@@ -87,7 +99,7 @@ def tip_stiffness(axis: int, force: float = 0.02) -> float:
         rig.wait(0.3)
         p0 = _tip(rig)[0]
         link = int(rig.hand.segment_links()[0, -1])
-        X = rig.true_tool_pose()
+        X = _root_frame(rig)
         F = X[:3, axis] * force
 
         def push():
@@ -109,7 +121,7 @@ def blocked_force(kpa: float = 100.0) -> float:
         c = rig.client
         rig.wait(0.2)
         tip, R = _tip(rig)
-        X = rig.true_tool_pose()
+        X = _root_frame(rig)
         inward = -X[:3, 0]  # finger 0 sits at +x of E: it curls towards -x
         half = [0.005, 0.02, 0.003]
         centre = (
@@ -120,9 +132,7 @@ def blocked_force(kpa: float = 100.0) -> float:
             c.createCollisionShape(c.GEOM_BOX, halfExtents=half),
             -1,
             centre.tolist(),
-            c.getQuaternionFromMatrix(X[:3, :3].flatten().tolist())
-            if False
-            else rig.client.getBasePositionAndOrientation(rig.body)[1],
+            Rotation.from_matrix(X[:3, :3]).as_quat().tolist(),
         )
         rig.hand.set_pressure(kpa)
         rig.wait(1.5)
