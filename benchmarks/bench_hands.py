@@ -1,6 +1,6 @@
 """Hand benchmark: the soft finger and Baxter's gripper measured against their component sources.
 
-    .venv/bin/python benchmarks/bench_hands.py [--grasps 50] [--quick]
+    .venv/bin/python benchmarks/bench_hands.py [--grasps 50] [--quick] [--noise-only]
 
 A floating hand (no arm) and one brick (``softgrasp.sim.hand_rig``), 0.5 ms steps, 50 solver
 iterations, single-threaded. Prints, each beside its source:
@@ -215,6 +215,11 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--grasps", type=int, default=50)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument(
+        "--noise-only",
+        action="store_true",
+        help="only the noise comparison of both hands over the same --grasps draws",
+    )
     args = ap.parse_args()
     n_draws = 3 if args.quick else args.grasps
     figs = figures_dir()
@@ -222,7 +227,11 @@ def main():
 
     def row(name, value, target, unit, ok=None):
         rows.append((name, value, target, unit))
-        print(f"  {name:58s} {value:>10.4g} {unit:6s} target {target}")
+        print(f"  {name:58s} {value:>10.4g} {unit:6s} target {target}", flush=True)
+
+    if args.noise_only:
+        compare_noise(n_draws, row)
+        return
 
     print("Soft finger (one finger of the hand, gravity off)")
     p = SOFT_HAND
@@ -354,6 +363,10 @@ def main():
         rig.close()
     rows_s = noise_trials("soft", draws(n_draws))
     report_noise("soft", rows_s, row)
+    report_difference(rows_h, rows_s, row)
+
+
+def report_difference(rows_h, rows_s, row):
     gh = sum(r[0] for r in rows_h) / len(rows_h)
     gs = sum(r[0] for r in rows_s) / len(rows_s)
     row(
@@ -362,6 +375,16 @@ def main():
         ">= 15 (paper: 78 vs 46-54 %)",
         "pts",
     )
+
+
+def compare_noise(n: int, row):
+    """Both hands over the same ``n`` draws of the paper's pose noise, one line per draw."""
+    offsets = draws(n)
+    rows = {}
+    for kind in ("hard", "soft"):
+        rows[kind] = noise_trials(kind, offsets, verbose=True)
+        report_noise(kind, rows[kind], row)
+    report_difference(rows["hard"], rows["soft"], row)
 
 
 def draws(n: int, seed: int = 2016):
@@ -377,11 +400,11 @@ def soft_grasp_rig(offset=(0.0, 0.0, 0.0)):
     return rig
 
 
-def noise_trials(kind: str, offsets):
+def noise_trials(kind: str, offsets, verbose: bool = False):
     """Per draw: (grasped, in-hand pose after closing relative to the centred brick's
     [dx, dy, dz mm, yaw, tilt deg], carry drift (mm, deg) or None, wall s, simulated s)."""
     out = []
-    for off in offsets:
+    for i, off in enumerate(offsets):
         rig = Rig(kind, brick_xy_yaw=off)
         nominal = rig.X_WO()
         nominal[:2, 3] = TABLE.centre_xy
@@ -402,6 +425,14 @@ def noise_trials(kind: str, offsets):
             drift = pose_change(X0, rig.X_EO()) if held(rig) else None
         out.append((ok and drift is not None, pose, drift, rig.wall, rig.steps * rig.dt))
         rig.close()
+        if verbose:
+            d = "dropped" if drift is None else f"drift {drift[0]:.3f} mm {drift[1]:.3f} deg"
+            print(
+                f"  {kind} draw {i:2d}: dx {off[0] * 1e3:6.1f} mm dy {off[1] * 1e3:6.1f} mm "
+                f"yaw {np.degrees(off[2]):6.1f} deg: closed {ok}, {d}, "
+                f"{out[-1][3] / out[-1][4]:.2f} s/s",
+                flush=True,
+            )
     return out
 
 

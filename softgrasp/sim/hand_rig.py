@@ -45,6 +45,7 @@ class Rig:
     client: object = field(init=False)
     steps: int = field(init=False, default=0)
     wall: float = field(init=False, default=0.0)
+    _quat_cache: tuple | None = field(init=False, default=None, repr=False)
 
     def __post_init__(self):
         c = self.client = connect()
@@ -119,7 +120,14 @@ class Rig:
     def set_hand(self, X_WE: np.ndarray, teleport: bool = False) -> None:
         """Move the hand's constraint to put E at ``X_WE`` (``teleport``: put the hand there now)."""
         self.X_WE = X_WE
-        pos, quat = pose_to_pybullet(self.X_WF)
+        X_WF = self.X_WF
+        # A move keeps the orientation: convert it to a quaternion once, not every step.
+        R = X_WF[:3, :3]
+        if self._quat_cache is not None and np.array_equal(R, self._quat_cache[0]):
+            pos, quat = X_WF[:3, 3].tolist(), self._quat_cache[1]
+        else:
+            pos, quat = pose_to_pybullet(X_WF)
+            self._quat_cache = (R.copy(), quat)
         if teleport:
             self.client.resetBasePositionAndOrientation(self.body, pos, quat)
             self.client.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0])
@@ -127,11 +135,12 @@ class Rig:
 
     def step(self, n: int = 1, each=None) -> None:
         t = time.perf_counter()
+        before, dt, sim = self.hand.before_step, self.dt, self.client.stepSimulation
         for _ in range(n):
-            self.hand.before_step(self.dt)
+            before(dt)
             if each is not None:
                 each()
-            self.client.stepSimulation()
+            sim()
         self.wall += time.perf_counter() - t
         self.steps += n
 

@@ -141,32 +141,18 @@ def soft_hand_urdf(parent: str, p: SoftHandParams = SOFT_HAND) -> str:
             # Bending about -y of the finger's frame (x radial, outwards): a positive angle curls the
             # tip inwards. Then the off-axis joint about x, through the same point.
             parts.append(urdf_frame_link(knuckle, mass=1e-4, inertia=p.armature))
+            # No joint limits: a limit costs Bullet two solver rows per joint and step (160 rows
+            # for the hand, about a third of the step's cost) and none is ever reached (a finger
+            # closed on the brick bends 0.2 rad per joint, 0.002 rad off-axis; ``settle_check``
+            # rejects a finger past 1.7 rad). Removing them leaves every trajectory bit-identical.
             parts.append(
-                urdf_joint(
-                    f"finger{f}_bend{s}",
-                    "revolute",
-                    prev,
-                    knuckle,
-                    xyz,
-                    rpy,
-                    axis=(0, -1, 0),
-                    limits=(-0.6, 1.6),
-                    velocity=1000.0,
-                )
+                urdf_joint(f"finger{f}_bend{s}", "continuous", prev, knuckle, xyz, rpy, (0, -1, 0))
             )
             parts.append(
                 urdf_box_link(name, size, (0, 0, seg / 2), m_seg, p.rgba, (p.armature,) * 3)
             )
             parts.append(
-                urdf_joint(
-                    f"finger{f}_lateral{s}",
-                    "revolute",
-                    knuckle,
-                    name,
-                    axis=(1, 0, 0),
-                    limits=(-0.6, 0.6),
-                    velocity=1000.0,
-                )
+                urdf_joint(f"finger{f}_lateral{s}", "continuous", knuckle, name, axis=(1, 0, 0))
             )
             prev = name
     parts.append(urdf_frame_link("tool"))
@@ -342,6 +328,13 @@ class SoftHand(_Hand):
             ]
         )
         self._ordered = self.bend_joints + self.lateral_joints
+        self._n_bend = n
+        self._rate_per_s = p.max_pressure_kpa / p.inflate_time
+        self._torque_per_kpa = p.torque_per_kpa
+        # Bound methods looked up once: the controller runs every 0.5 ms step.
+        self._get_states = client.getJointStates
+        self._set_motors = client.setJointMotorControlArray
+        self._torque_mode = client.TORQUE_CONTROL
 
     @staticmethod
     def urdf(parent: str, p: SoftHandParams = SOFT_HAND) -> str:
@@ -368,18 +361,17 @@ class SoftHand(_Hand):
 
     def before_step(self, dt: float) -> None:
         """Ramp the pressure and apply tau = torque_per_kpa * p - k q - c dq on every bending joint,
-        -k q - c dq on every off-axis joint, N m."""
-        p = self.params
-        rate = p.max_pressure_kpa / p.inflate_time * dt
-        self.pressure_kpa += float(np.clip(self._target_kpa - self.pressure_kpa, -rate, rate))
-        states = self.client.getJointStates(self.body, self._ordered)
-        q = np.array([s[0] for s in states])
-        dq = np.array([s[1] for s in states])
+        -k q - c dq on every off-axis joint, N m. One joint-state read and one torque call for all
+        joints."""
+        rate = self._rate_per_s * dt
+        self.pressure_kpa += min(max(self._target_kpa - self.pressure_kpa, -rate), rate)
+        states = self._get_states(self.body, self._ordered)
+        n = len(states)
+        q = np.fromiter((s[0] for s in states), float, n)
+        dq = np.fromiter((s[1] for s in states), float, n)
         tau = -self._k * q - self._c * dq
-        tau[: len(self.bend_joints)] += p.torque_per_kpa * self.pressure_kpa
-        self.client.setJointMotorControlArray(
-            self.body, self._ordered, self.client.TORQUE_CONTROL, forces=tau.tolist()
-        )
+        tau[: self._n_bend] += self._torque_per_kpa * self.pressure_kpa
+        self._set_motors(self.body, self._ordered, self._torque_mode, forces=tau.tolist())
 
     def joint_angles(self) -> np.ndarray:
         """(n_fingers, n_segments) bending joint angles, radians (positive = curled inwards)."""
