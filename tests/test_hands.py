@@ -98,6 +98,13 @@ def test_soft_grasp_closes_on_the_side_faces_with_the_post_on_the_studs():
         assert np.allclose(np.abs(local[:, 1]), BRICK.width / 2, atol=0.0015)  # on the side faces
         assert np.all(np.abs(local[:, 2]) < BRICK.height / 2 - 0.001)  # below the top edge
         assert rig.penetration() < 0.001
+        # The finger joints carry no limits (each would add solver rows every step): a hand closed
+        # on the brick stays far inside the range a limit would guard.
+        for j in rig.hand.joints:
+            lower, upper = rig.client.getJointInfo(rig.body, j)[8:10]
+            assert lower > upper  # Bullet's "no limit"
+        assert np.abs(rig.hand.joint_angles()).max() < 0.5
+        assert np.abs(rig.hand.lateral_angles()).max() < 0.05
     finally:
         rig.close()
 
