@@ -256,6 +256,12 @@ class ArmParams:
     # 0.3 m/s carry speed, gentle next to industrial arms' several m/s^2. A move that starts at full
     # speed jerks a loosely held brick round in the hand.
     ramp_time: float = 0.2
+    # Guarded moves stop where the wrist force (``Arm.wrist_force``) has risen this much above its
+    # value in free air. In the simulation a brick seats without force (the clutch is a joint,
+    # ClutchParams) but slides a misaligned one over the studs only under some: 5 N, about the
+    # weight of half a kilogram, and above the few newtons Baxter's joint-torque estimate of its
+    # endpoint force resolves.
+    guard_force: float = 5.0  # N
     # Kinematic error: a constant offset on every encoder, drawn per robot N(0, sigma^2).
     # Baxter's positional accuracy is a few millimetres (Rethink quotes +/-5 mm precision);
     # 0.1 deg per joint gives millimetres at the hand over the arm's 1 m reach.
@@ -506,19 +512,24 @@ class GraspParams:
     """The grasp sequence (approach, descend, close, lift, hold) and its success predicate."""
 
     approach_height: float = 0.10  # m above the grasp pose
-    # Fingertips above the table at the grasp pose, m. Rigid fingers must stay clear of the table
+    # Jaw tips above the table at the grasp pose, m. Rigid fingers must stay clear of the table
     # by more than the arm's error (Baxter: about +/-5 mm, Rethink's specification), or they crash
-    # into it; soft fingers may brush it (their compliance is why they can go close).
+    # into it. (The soft hand's grasp height is its own: ``SoftHandParams.grasp_height``.)
     tip_clearance_hard: float = 0.008
-    tip_clearance_soft: float = 0.002
     move_speed: float = 0.15  # m/s of the hand near the block (descend, lift)
     approach_speed: float = 0.60  # m/s of the hand in free space (home to above the block)
+    # The descent's last ``guard_start`` is a guarded move at ``guard_speed`` (the insertion's
+    # speed): it stops where the wrist force rises ``ArmParams.guard_force``. A rigid jaw that lands
+    # on the brick stops it above the grasp pose, and the grasp is abandoned ("blocked").
+    guard_start: float = 0.010  # m above the grasp pose
+    guard_speed: float = 0.03  # m/s
+    # Soft hand: the descent aims ``post_overshoot`` below the grasp pose, so that the palm post's
+    # foot stops it on the stud tops; the hand backs off ``post_retract`` while the fingers close
+    # (they slide an off-centre brick to the axis), then reseats the post at ``reseat_speed``.
+    post_overshoot: float = 0.002  # m
+    post_retract: float = 0.002  # m
+    reseat_speed: float = 0.01  # m/s
     close_time: float = 0.7  # s allowed for closing
-    # The soft hand descends partly inflated (a pre-grasp shape, as soft hands are used), its
-    # curled fingertips ``tip_clearance_soft`` above the table: closing from there, the tips rise
-    # less before they meet the brick's sides, about at its mid-height instead of over its top
-    # edge. 8 kPa bends each joint 0.08 rad (tips 2 x 24 mm closer, 3 mm higher).
-    soft_preshape_kpa: float = 8.0
     lift_height: float = 0.10  # m: lift 10 cm to test the grasp
     hold_time: float = 1.0  # s: then hold 1 s (a slipping grasp shows)
     success_height: float = 0.05  # m: block at least this far above the table after the hold
@@ -529,8 +540,11 @@ class GraspParams:
     rest_speed: float = 0.002  # m/s
     rest_spin: float = 0.02  # rad/s
     rest_window: float = 0.1  # s
-    time_step: float = 1.0 / 480.0  # s: the robot world steps finer than the settled scene
-    solver_iterations: int = 60
+    # The robot world steps finer than the settled scene: the soft fingers' compliant pads and the
+    # jaws' friction anchors hold a brick without creep at 0.5 ms and 50 iterations
+    # (``benchmarks/bench_hands.py``; SoMo and SoMoGym step at 0.4-0.5 ms).
+    time_step: float = 1.0 / 2000.0  # s
+    solver_iterations: int = 50
 
 
 ARM = ArmParams()
@@ -558,10 +572,7 @@ class AssemblyParams:
     insert_speed: float = 0.03  # m/s while inserting (slow, as a careful arm would)
     press_depth: float = 0.004  # m past the believed seated pose
     # The descent is a guarded move, as insertions are done: it stops where the wrist force
-    # (``Arm.wrist_force``) has risen this much above its value in free air. In the simulation a
-    # brick seats without force (the clutch is a joint, ClutchParams) but slides a misaligned one
-    # over the studs only under some: 5 N, about the weight of half a kilogram.
-    contact_force_stop: float = 5.0  # N
+    # (``Arm.wrist_force``) has risen ``ArmParams.guard_force`` above its value in free air.
     # In-hand localization holds the brick in its insertion posture, this far (m) above where the
     # descent starts, not in front of the sensor: only a straight descent separates measuring from
     # inserting, so the arm's posture-dependent kinematic error cancels and the brick has no long

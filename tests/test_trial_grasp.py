@@ -1,10 +1,12 @@
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from softgrasp.experiments.grasp_tolerance import grasp_with_noise
 from softgrasp.geometry import PlanarNoise, invert, rot_z, se3
 from softgrasp.models import load_model
-from softgrasp.params import BRICK, GRASP, TABLE
+from softgrasp.params import BRICK, GRASP, SOFT_HAND, TABLE
 from softgrasp.trial.grasp import grasp_poses, on_table
 
 NO_NOISE = PlanarNoise(0.0, 0.0, 0.0)
@@ -48,6 +50,16 @@ def test_soft_hand_catches_an_off_centre_block_and_holds_it_off_plan():
     assert result.grasp_shift.mm > 5  # the fingers pulled it towards the hand's centre
 
 
+def test_a_jaw_landing_on_the_brick_stops_the_descent_and_the_grasp():
+    """Aimed 24 mm across the brick's width, one of the 57.7 mm jaws' tips comes down on its top:
+    the guarded descent stops there and the hand never closes, as on the robot."""
+    result, truth = grasp_with_noise("H", 3, PlanarNoise(0.0, 0.024, 0.0))
+    assert result.outcome == "blocked" and not result.grasped
+    z = truth["objects"][0]["X_WO"][2][3]
+    assert z == pytest.approx(TABLE.top_height + BRICK.height / 2, abs=0.002)  # still on the table
+    assert result.max_penetration < 0.002
+
+
 def test_same_seed_and_noise_give_the_same_outcome_and_final_poses():
     noise = PlanarNoise(0.008, -0.005, np.radians(7))
     (a, ta), (b, tb) = grasp_with_noise("S", 5, noise), grasp_with_noise("S", 5, noise)
@@ -63,7 +75,7 @@ def test_out_of_reach_block_is_an_outcome_not_a_crash():
     assert result.inhand_error is None and not result.grasped
 
 
-def test_grasp_pose_puts_the_fingertips_just_above_the_table():
+def test_grasp_poses_put_the_jaws_above_the_table_and_the_soft_post_on_the_studs():
     model = load_model("duplo_2x4")
     X_WO = se3(rot_z(0.4), (0.7, 0.0, TABLE.top_height + BRICK.height / 2))
     for X_EO in grasp_poses(model, "hard"):
@@ -72,10 +84,16 @@ def test_grasp_pose_puts_the_fingertips_just_above_the_table():
         assert X_WE[:3, 2] @ [0, 0, 1] == pytest.approx(-1.0)  # pointing down
         # Closing direction across the brick's width.
         assert abs(X_WE[:3, 0] @ X_WO[:3, 1]) == pytest.approx(1.0)
-    soft = grasp_poses(model, "soft")[0]
-    assert (X_WO @ invert(soft))[
-        2, 3
-    ] < TABLE.top_height + GRASP.tip_clearance_soft  # curled tips: lower
+    X_WE = X_WO @ invert(grasp_poses(model, "soft")[0])
+    assert X_WE[2, 3] - TABLE.top_height == pytest.approx(SOFT_HAND.grasp_height, abs=1e-9)
+    # The palm post's foot (post_bottom_above_E up from E, against E's z) is on the stud tops.
+    foot = X_WE[2, 3] + SOFT_HAND.post_bottom_above_E
+    top = TABLE.top_height + BRICK.height + BRICK.stud_height
+    assert foot == pytest.approx(top + SOFT_HAND.post_gap, abs=1e-9)
+    # A variant hand's own grasp height is used when its parameters are given.
+    low = replace(SOFT_HAND, tip_clearance=0.001)
+    X_low = X_WO @ invert(grasp_poses(model, "soft", hand_params=low)[0])
+    assert X_WE[2, 3] - X_low[2, 3] == pytest.approx(SOFT_HAND.tip_clearance - 0.001, abs=1e-9)
 
 
 def test_on_table():

@@ -173,6 +173,26 @@ class RobotWorld(TabletopScene):
         self.arm.command(qs[-1])
         return True
 
+    def guarded_line(
+        self, X_to: np.ndarray, speed: float, force: float | None = ARM.guard_force
+    ) -> bool | None:
+        """Move E on a straight line to ``X_to`` (as the robot believes it: FK of its encoders) at
+        ``speed`` m/s, a guarded move: it stops where the wrist force has risen ``force`` N above
+        its value in free air (None: never stops). True if it ran to its end, False if it stopped,
+        None if the line is out of reach."""
+        arm = self.arm
+        line = arm.plan_line(X_to, arm.measured_q(), step=0.005)
+        if line is None:
+            return None
+        if force is None:
+            return self.follow(line, arm.path_times(line, speed))
+        free_air = arm.wrist_force()
+
+        def pressed() -> bool:
+            return bool(np.linalg.norm(arm.wrist_force() - free_air) > force)
+
+        return self.follow(line, arm.path_times(line, speed), stop=pressed)
+
 
 @dataclass(frozen=True)
 class Trapezoid:

@@ -18,39 +18,54 @@ import numpy as np
 
 from ..geometry import PoseError, invert, pose_error, rot_z, se3, transform_points
 from ..models import Model
-from ..params import GRASP, TABLE, GraspParams
+from ..params import GRASP, HARD_GRIPPER, SOFT_HAND, TABLE, GraspParams
 from ..sim.arm import forward_kinematics
-from ..sim.hands import free_fingertip, hand_class
+from ..sim.hands import hand_class
 
 #: Outcomes of a grasp.
-GRASP_OUTCOMES = ("grasped", "dropped", "missed", "knocked_off", "unreachable")
+#: "blocked": the guarded descent stopped before the grasp pose (a rigid jaw landed on the
+#: brick), so the hand never closed, as a robot would abort.
+GRASP_OUTCOMES = ("grasped", "dropped", "missed", "knocked_off", "unreachable", "blocked")
 
 
-def grasp_poses(model: Model, hand: str, p: GraspParams = GRASP) -> list[np.ndarray]:
-    """Stable top grasps X_EO of ``model`` for ``hand`` ("soft" | "hard"), the two that differ by
-    a half turn of the hand. The soft hand's pre-shaped fingertips are higher than E: it goes lower."""
+def hand_parameters(hand: str, hand_params=None):
+    """The parameters of hand ``hand`` ("soft" | "hard"): ``hand_params``, or the hand's defaults."""
     hand_class(hand)
+    if hand_params is not None:
+        return hand_params
+    return SOFT_HAND if hand == "soft" else HARD_GRIPPER
+
+
+def grasp_poses(
+    model: Model, hand: str, p: GraspParams = GRASP, hand_params=None
+) -> list[np.ndarray]:
+    """Stable top grasps X_EO of ``model`` for ``hand`` ("soft" | "hard"; ``hand_params`` its
+    parameters, default the hand's), the two that differ by a half turn of the hand.
+
+    Hard: the jaws' tips ``GraspParams.tip_clearance_hard`` above the table. Soft: E at
+    ``SoftHandParams.grasp_height`` above the table, where the curling fingertips seat flat on
+    the brick's faces and the palm post's foot meets the stud tops."""
+    params = hand_parameters(hand, hand_params)
     R = np.array(
         [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]
     )  # O's y along E's x, O's z up
     z_bottom = float(model.vertices[:, 2].min())
-    if hand == "soft":
-        z = z_bottom + p.tip_clearance_soft - free_fingertip(p.soft_preshape_kpa)[1]
-    else:
-        z = z_bottom + p.tip_clearance_hard
-    X = se3(R, (0.0, 0.0, z))
+    height = params.grasp_height if hand == "soft" else p.tip_clearance_hard
+    X = se3(R, (0.0, 0.0, z_bottom + height))
     return [X, se3(rot_z(np.pi)) @ X]
 
 
 @dataclass
 class GraspPlan:
-    """Joint paths (measured-space waypoints) of the three moves, and the grasp they realize."""
+    """Joint paths (measured-space waypoints) of the approach and the unguarded descent, the grasp
+    they realize and where the lift goes (its path is planned from wherever the guarded moves end;
+    ``plan_grasp`` checked it is reachable from the grasp pose)."""
 
     X_EO: np.ndarray
     X_WE_grasp: np.ndarray
     approach: list[np.ndarray]
     descend: list[np.ndarray]
-    lift: list[np.ndarray]
+    lift_to: np.ndarray
 
 
 def plan_grasp(
@@ -60,11 +75,13 @@ def plan_grasp(
     nearest the arm's ``ready`` posture; None if none is reachable.
 
     Approach: a joint-space move to the pre-grasp posture (IK from ``ready``), kept if the hand
-    stays above it on the way, else a straight line. Descend and lift: straight lines."""
+    stays above it on the way, else a straight line. Descend (to ``guard_start`` above the grasp
+    pose, where the guarded part begins) and lift: straight lines."""
     q0 = arm.measured_q()
     ready = np.array(arm.params.ready)
     up = se3(None, (0.0, 0.0, p.approach_height))
     lift = se3(None, (0.0, 0.0, p.lift_height))
+    guard = se3(None, (0.0, 0.0, p.guard_start))
     best = None
     for X_EO in candidates:
         X_WE = X_WO @ invert(X_EO)
@@ -78,7 +95,7 @@ def plan_grasp(
             approach = arm.plan_line(X_pre, q0, step=0.03)
             if approach is None:
                 continue
-        descend = arm.plan_line(X_WE, approach[-1], step=0.01)
+        descend = arm.plan_line(guard @ X_WE, approach[-1], step=0.01)
         if descend is None:
             continue
         lifting = arm.plan_line(lift @ X_WE, descend[-1], step=0.02)
@@ -86,7 +103,7 @@ def plan_grasp(
             continue
         cost = float(np.abs(q_pre - ready).sum())
         if best is None or cost < best[0]:
-            best = (cost, GraspPlan(X_EO, X_WE, approach, descend, lifting))
+            best = (cost, GraspPlan(X_EO, X_WE, approach, descend, lift @ X_WE))
     return None if best is None else best[1]
 
 
@@ -171,24 +188,45 @@ def execute_grasp(
         clock = time.perf_counter()
 
     arm = world.arm
-    candidates = grasp_poses(block.model, arm.hand_kind, p) if candidates is None else candidates
+    if candidates is None:
+        candidates = grasp_poses(block.model, arm.hand_kind, p, arm.hand.params)
     plan = plan_grasp(arm, X_WO_belief, candidates, p)
     lap("plan")
     if plan is None:
         return GraspResult("unreachable", timings_ms=timings)
-    arm.hand.preshape(p.soft_preshape_kpa)
     world.follow(plan.approach, arm.path_times(plan.approach, p.approach_speed))
     lap("approach")
     depth = 0.0
-    descend_times = arm.path_times(plan.descend, p.move_speed)
-    world.follow(plan.descend, descend_times)
+    world.follow(plan.descend, arm.path_times(plan.descend, p.move_speed))
+    # The last ``guard_start`` is a guarded move: it stops where the wrist feels the hand press.
+    # Soft: aim ``post_overshoot`` below the grasp pose, so that the post's foot meets the studs.
+    soft = arm.hand_kind == "soft"
+    X_seat = plan.X_WE_grasp @ se3(None, (0.0, 0.0, p.post_overshoot if soft else 0.0))
+    reached = world.guarded_line(X_seat, p.guard_speed)
     depth = max(depth, _penetration(world, block))
     lap("descend")
-    arm.hand.close()
-    depth = max(depth, _wait_watching(world, block, p.close_time))
+    if reached is None:
+        return GraspResult("unreachable", plan.X_EO, timings_ms=timings, max_penetration=depth)
+    if not reached and not soft:
+        # A jaw landed on the brick: a robot's guarded move aborts the grasp there.
+        return GraspResult("blocked", plan.X_EO, timings_ms=timings, max_penetration=depth)
+    if soft:
+        # Off the studs while the fingers close, so that they can slide an off-centre brick to the
+        # hand's axis; then the post is seated on the studs again, guarded: the third contact.
+        X_stop = arm.end_effector_pose()
+        world.guarded_line(se3(None, (0.0, 0.0, p.post_retract)) @ X_stop, p.guard_speed, None)
+        arm.hand.close()
+        depth = max(depth, _wait_watching(world, block, p.close_time))
+        world.guarded_line(X_seat, p.reseat_speed)
+    else:
+        arm.hand.close()
+        depth = max(depth, _wait_watching(world, block, p.close_time))
     lap("close")
-    lift_times = arm.path_times(plan.lift, p.move_speed)
-    world.follow(plan.lift, lift_times)
+    # The guarded moves ended where contact stopped them: the lift starts from there.
+    lift = arm.plan_line(plan.lift_to, arm.measured_q(), step=0.02)
+    if lift is None:
+        return GraspResult("unreachable", plan.X_EO, timings_ms=timings, max_penetration=depth)
+    world.follow(lift, arm.path_times(lift, p.move_speed))
     depth = max(depth, _penetration(world, block))
     lap("lift")
     lifted = bottom_height(world, block) > 0.01

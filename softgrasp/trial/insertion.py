@@ -64,15 +64,8 @@ def insert(
         return False, timings
     world.follow(carry, arm.path_times(carry, p.carry_speed))
     lap("carry")
-    down = arm.plan_line(se3(None, (0.0, 0.0, -p.press_depth)) @ X_WE, carry[-1], step=0.005)
-    if down is None:
+    if world.guarded_line(se3(None, (0.0, 0.0, -p.press_depth)) @ X_WE, p.insert_speed) is None:
         return False, timings
-    free_air = arm.wrist_force()
-
-    def touched() -> bool:
-        return bool(np.linalg.norm(arm.wrist_force() - free_air) > p.contact_force_stop)
-
-    world.follow(down, arm.path_times(down, p.insert_speed), stop=touched)
     if on_stage is not None:
         on_stage("contact", world)  # the descent stopped: first contact (or the end of the line)
     world.wait(p.press_time)

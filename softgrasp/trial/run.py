@@ -72,6 +72,7 @@ def run_trial(
     X_bar=None,
     p: AssemblyParams = ASSEMBLY,
     on_stage=None,
+    hand_params=None,
 ) -> TrialRecord:
     """One assembly trial; returns its ``TrialRecord`` (errors against simulator truth).
 
@@ -80,6 +81,8 @@ def run_trial(
     ``noise`` (x mm, y mm, theta deg) perturbs the picked block's pose (Eq. 1-2; default none; the ``complete`` scenario takes none).
     ``X_WC`` is the estimated camera pose (default ``data/calibration.json``). ``seed`` seeds the
     trial's one generator (sensor noise, the pick) and, in ``complete``, the block placement.
+    ``hand_params`` replaces the hand's default parameters (``SoftHandParams`` or
+    ``HardGripperParams``: a variant hand, as the sensitivity study runs).
     ``on_stage(stage, world)``, if given, is called after every stage (pictures; untimed): "scene",
     the grasp's stages ("plan", "approach", "descend", "close", "lift", "hold"), "inhand" (HI, SI;
     ``world.last_inhand`` then holds the ``InHandRecord``), "carry", "contact" (the guarded
@@ -111,7 +114,9 @@ def run_trial(
 
     lap("setup")  # the checks, the calibration and the noise scenario's mean poses read
     # One client per process, reset for every trial (a GUI window gets its own).
-    shared = dict(model=process_model(), client=None if gui else process_client())
+    shared = dict(
+        model=process_model(), client=None if gui else process_client(), hand_params=hand_params
+    )
     if scenario == "noise":
         world = AssemblyWorld(hand, seed=seed, poses=noise_scene_poses(p), gui=gui, **shared)
     else:
