@@ -23,10 +23,12 @@ CHROMIUM ?= /usr/bin/chromium
 
 # Experiments first (resumable: finished trials in data/results/ are kept), then the figures drawn
 # from stored benchmark data, then every notebook in full mode (they read data/results/).
-# The noise sweep (beyond the paper, 400 trials) is not part of `all`: it runs as its own command after it.
+# The noise sweep (beyond the paper, 400 trials) and the soft hand's sensitivity study (720) are not
+# part of `all`: each runs as its own command after it.
 reproduce: $(STAMP)
 	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment all --workers 2
 	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment sweep --workers 2
+	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment sensitivity --workers 2
 	$(HEADLESS) $(PY) benchmarks/bench_grasp.py --plot-only
 	ls notebooks/0*.ipynb | xargs -P 2 -I{} env SOFTGRASP_QUICK=0 \
 	  $(VENV)/bin/jupyter nbconvert --to notebook --execute --inplace {}

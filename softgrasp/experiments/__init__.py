@@ -7,6 +7,7 @@
 - ``grasp_tolerance``: grasps alone under pose noise, each hand's window;
 - ``finger_classifier``, ``mask_ablation``: training and scoring the finger masks, Algorithm 2 by mask;
 - ``strips``: the sensor's view after every stage of one trial (Fig. 3b);
+- ``sensitivity``: S and SI with the soft hand's least-known parameters at half and double;
 - ``capture_map``: which misalignments each hand still inserts, its in-hand pose known exactly;
 - ``runner``: resumable, parallel, deterministic execution into CSV rows;
 - ``tables``, ``stats``, ``paper_numbers``, ``scoring``: summaries, Wilson intervals, the paper's
@@ -15,7 +16,18 @@
 """
 
 #: Experiments of ``softgrasp reproduce``, by name.
-NAMES = ("scene", "repeatability", "delta", "noise", "complete", "strips", "capture", "sweep")
-#: What ``--experiment all`` runs, in order. The sweep (100 physics trials per configuration) is
-#: left out: it runs as its own command after ``all`` (see the Makefile's ``reproduce`` target).
+NAMES = (
+    "scene",
+    "repeatability",
+    "delta",
+    "noise",
+    "complete",
+    "strips",
+    "capture",
+    "sweep",
+    "sensitivity",
+)
+#: What ``--experiment all`` runs, in order. The sweep (100 physics trials per configuration) and
+#: the soft hand's sensitivity study (720 trials) are left out: each runs as its own command after
+#: ``all`` (see the Makefile's ``reproduce`` target).
 ALL = ("scene", "repeatability", "delta", "noise", "complete", "strips", "capture")

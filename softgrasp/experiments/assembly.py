@@ -236,10 +236,17 @@ def run_experiment(
     if name not in builders:
         raise ValueError(f"unknown experiment {name!r}: choose one of {', '.join(builders)}")
     specs = builders[name](configs, trials)
-    results = results_file(name, path)
+    return run_experiment_specs(
+        specs, run_spec, results_file(name, path), workers, scheduler, progress
+    )
+
+
+def run_experiment_specs(specs, trial_fn, results, workers=1, scheduler=None, progress=True):
+    """``runner.run_trials`` of ``specs`` with ``trial_fn`` into ``results``; returns the
+    ResultsFile, the number of trials run now and their rate (trials/s)."""
     t0 = time.perf_counter()
     added = run_trials(
-        specs, run_spec, results, workers=workers, scheduler=scheduler, progress=progress
+        specs, trial_fn, results, workers=workers, scheduler=scheduler, progress=progress
     )
     rate = len(added) / max(time.perf_counter() - t0, 1e-9)
     return results, len(added), rate

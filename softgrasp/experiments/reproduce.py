@@ -12,11 +12,18 @@ from pathlib import Path
 from ..paths import results_dir, save_figure
 from ..sim.scene import TabletopScene
 from ..viz.frames import frame_overview
-from ..viz.results import capture_map_figure, delta_figure, fig5, sweep_figure
-from .assembly import run_experiment
+from ..viz.results import (
+    capture_map_figure,
+    delta_figure,
+    fig5,
+    sensitivity_figure,
+    sweep_figure,
+)
+from .assembly import load_rows, run_experiment
 from .capture_map import capture_summary, run_capture_map
 from .delta_study import delta_study, delta_study_path, delta_table
 from .repeatability import mean_poses, mean_poses_path
+from .sensitivity import run_sensitivity, sensitivity_table
 from .strips import save_stage_strips
 from .tables import carry_drift_table, sweep_table, table1, table2
 
@@ -131,6 +138,28 @@ def sweep(out: Path, options=None, **_) -> list[Path]:
     ]
 
 
+def sensitivity(out: Path, options=None, **_) -> list[Path]:
+    """Beyond the paper: S and SI with each of the soft hand's three least-known parameters at half
+    and double (``data/results/sensitivity.csv``), against the default hand's rows of the noise and
+    complete experiments on the same trials (run those first): ``data/results/sensitivity.md`` and
+    ``figures/sensitivity.png/.pdf``."""
+    results, n, rate = run_sensitivity(
+        workers=getattr(options, "workers", 1), scheduler=getattr(options, "scheduler", None)
+    )
+    print(
+        f"sensitivity: {n} trials run, {rate:.2f} trials/s; {len(results.rows)} rows in {results.path}"
+    )
+    baseline = {name: load_rows(name) for name in ("noise", "complete")}
+    text = sensitivity_table(results.rows, baseline)
+    print("sensitivity: success of S and SI with one soft-hand parameter changed\n" + text)
+    table = results_dir() / "sensitivity.md"
+    table.write_text(
+        "# Soft hand: sensitivity to its least-known parameters (ours [95% Wilson CI])\n\n" + text
+    )
+    fig = save_figure(sensitivity_figure(results.rows, baseline), "sensitivity", out, pdf=True)
+    return [results.path, table, fig]
+
+
 #: Experiments by name. Each takes the output folder and the parsed options and returns the files it wrote.
 EXPERIMENTS = {
     "scene": scene_figure,
@@ -141,6 +170,7 @@ EXPERIMENTS = {
     "strips": strips,
     "capture": capture,
     "sweep": sweep,
+    "sensitivity": sensitivity,
 }
 
 

@@ -1,0 +1,121 @@
+"""How far the soft configurations' results move with the soft hand's least-known parameters.
+
+Each parameter of ``PARAMETERS`` (none has a published value: see ``params.SoftHandParams``) is set
+to ``FACTORS`` times its default, one at a time, and S and SI run the first ``TRIALS`` trials of
+both scenarios with that hand: noise draw i / scene seed i is trial i, as in the main experiments,
+whose rows (``noise.csv``, ``complete.csv``) are the default hand's. Rows go to
+``data/results/sensitivity.csv``; the experiment column names the run, e.g.
+``noise pad_stiffness x0.5``, and the ``factor`` column holds the multiplier.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+from ..params import SOFT_HAND
+from ..trial.record import TrialRecord
+from ..trial.run import run_trial
+from .assembly import SCENARIO, complete_specs, noise_specs, run_experiment_specs
+from .runner import ResultsFile, TrialSpec
+from .stats import wilson
+from .tables import by_config
+
+#: The soft hand's three least-known parameters (``SoftHandParams`` fields), each chosen by a
+#: component-level criterion rather than a measurement of this hand.
+PARAMETERS = ("pad_stiffness", "lateral_friction", "post_friction")
+#: Multipliers of each default: half and double, as the plausible range of an unmeasured value.
+FACTORS = (0.5, 2.0)
+CONFIGS = ("S", "SI")
+SCENARIOS = ("noise", "complete")
+TRIALS = 30
+COLUMNS = ("factor",)
+
+
+def run_name(scenario: str, parameter: str, factor: float) -> str:
+    """The experiment column of one run: scenario, parameter and multiplier."""
+    return f"{scenario} {parameter} x{factor:g}"
+
+
+#: Every run by its experiment name: (scenario, parameter, factor).
+RUNS = {
+    run_name(s, name, f): (s, name, f) for s in SCENARIOS for name in PARAMETERS for f in FACTORS
+}
+
+
+def hand_variant(parameter: str, factor: float):
+    """The default soft hand with ``parameter`` scaled by ``factor``."""
+    if parameter not in PARAMETERS:
+        raise ValueError(f"unknown parameter {parameter!r}: choose from {', '.join(PARAMETERS)}")
+    return replace(SOFT_HAND, **{parameter: getattr(SOFT_HAND, parameter) * factor})
+
+
+def specs(trials: int = TRIALS) -> list[TrialSpec]:
+    """Every trial of every run: the main experiments' first ``trials`` specs of S and SI, renamed."""
+    base = {
+        "noise": noise_specs(CONFIGS, trials),
+        "complete": complete_specs(CONFIGS, trials),
+    }
+    return [
+        replace(spec, experiment=name, extra=(("factor", float(factor)),))
+        for name, (scenario, _, factor) in RUNS.items()
+        for spec in base[scenario]
+    ]
+
+
+def run_variant(spec: TrialSpec) -> TrialRecord:
+    """The trial function of ``runner.run_trials`` (module level, so workers can unpickle it)."""
+    scenario, parameter, factor = RUNS[spec.experiment]
+    return run_trial(
+        spec.config,
+        spec.seed,
+        SCENARIO[scenario],
+        spec.noise,
+        hand_params=hand_variant(parameter, factor),
+    )
+
+
+def results_file(path: Path | None = None) -> ResultsFile:
+    from ..paths import results_dir
+
+    return ResultsFile(results_dir() / "sensitivity.csv" if path is None else path, COLUMNS)
+
+
+def run_sensitivity(trials: int = TRIALS, workers: int = 1, scheduler=None, progress=True):
+    """Run (or resume) every trial into ``data/results/sensitivity.csv``; the ResultsFile, the
+    number of trials run now and their rate (trials/s)."""
+    return run_experiment_specs(
+        specs(trials), run_variant, results_file(), workers, scheduler, progress
+    )
+
+
+def sensitivity_table(
+    rows: list[dict], baseline: dict[str, list[dict]], trials: int = TRIALS
+) -> str:
+    """Markdown: grasp and assembly rates [95% Wilson CI] of S and SI for every run, beside the
+    default hand's on the same trials (``baseline``: the main experiments' rows by scenario)."""
+    head = "| scenario | parameter | factor | " + " | ".join(
+        f"{c} grasp | {c} assembly" for c in CONFIGS
+    )
+    lines = [head + " |", "|---" * (3 + 2 * len(CONFIGS)) + "|"]
+
+    def cells(group: dict[str, list[dict]]) -> str:
+        out = []
+        for c in CONFIGS:
+            rs = group.get(c, [])
+            n = len(rs)
+            out.append(str(wilson(sum(r["grasped"] for r in rs), n)) + f" ({n})")
+            out.append(str(wilson(sum(r["assembled"] for r in rs), n)))
+        return " | ".join(out)
+
+    for scenario in SCENARIOS:
+        base = {
+            c: [r for r in rs if r["trial"] < trials]
+            for c, rs in by_config(baseline.get(scenario, []), scenario).items()
+        }
+        lines.append(f"| {scenario} | (default) | 1 | {cells(base)} |")
+        for name in PARAMETERS:
+            for f in FACTORS:
+                group = by_config(rows, run_name(scenario, name, f))
+                lines.append(f"| {scenario} | {name} | {f:g} | {cells(group)} |")
+    return "\n".join(lines) + "\n"
