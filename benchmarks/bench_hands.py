@@ -2,8 +2,9 @@
 
     .venv/bin/python benchmarks/bench_hands.py [--grasps 50] [--quick] [--noise-only]
 
-A floating hand (no arm) and one brick (``softgrasp.sim.hand_rig``), 0.5 ms steps, 50 solver
-iterations, single-threaded. Prints, each beside its source:
+A floating hand (no arm) and one brick (``softgrasp.sim.hand_rig``), each hand at its own
+simulation settings (params: ``time_step``, ``solver_iterations``, ``constraint_solver``; printed
+first), single-threaded. Prints, each beside its source:
   * soft finger: free-bending angle against pressure (model tau/k per joint vs the chain),
     blocked tip force at 100 kPa (SoMo: 0.75 N), tip stiffness in and across the bending plane
     (SoMo / Abondance 2020: 6.1 and 29 N/m);
@@ -11,7 +12,10 @@ iterations, single-threaded. Prints, each beside its source:
     brick starts to turn (against the contact-patch model), the pull-out force, the tilt under a
     5 N press 10 mm off-centre, and the drift in the jaws over arm-like carries with pose noise;
   * the soft grasp on the brick: where the fingertips meet it;
-  * wall time per simulated second for each hand.
+  * CPU time (``time.process_time``) per simulated second for each hand over the noise draws, in
+    free-space motion and while closing on, holding and carrying the brick, and the number of
+    hand-brick contact points while holding (Bullet solves 3-4 rows per point: normal, two
+    friction directions, torsion where the pair has torsional friction).
 Writes figures/soft_finger_curl_at_pressures.png, figures/hard_gripper_grasp_front_and_side.png,
 figures/soft_hand_closed_on_brick_front_and_side.png.
 """
@@ -229,6 +233,11 @@ def main():
         rows.append((name, value, target, unit))
         print(f"  {name:58s} {value:>10.4g} {unit:6s} target {target}", flush=True)
 
+    for name, hp in (("soft hand", SOFT_HAND), ("hard gripper", HARD_GRIPPER)):
+        print(
+            f"Simulation of the {name}: step {hp.time_step * 1e3:.3f} ms, "
+            f"{hp.solver_iterations} solver iterations, {hp.constraint_solver} constraint solver"
+        )
     if args.noise_only:
         compare_noise(n_draws, row)
         return
@@ -331,7 +340,7 @@ def main():
     print(
         f"  root radius {p.root_radius * 1e3:.2f} mm, splay {np.degrees(p.mount_splay):.1f} deg, "
         f"seat at {np.degrees(2 * p.mount_splay):.1f} deg of curl "
-        f"({2 * p.mount_splay / (10 * p.torque_per_kpa / p.stiffness):.0f} kPa), "
+        f"({2 * p.mount_splay / (p.n_segments * p.torque_per_kpa / p.stiffness):.0f} kPa), "
         f"grasp height {p.grasp_height * 1e3:.1f} mm, post foot {p.post_bottom_above_E * 1e3:.1f} mm above E"
     )
     rig = soft_grasp_rig()
@@ -400,12 +409,13 @@ def soft_grasp_rig(offset=(0.0, 0.0, 0.0)):
     return rig
 
 
-def noise_trials(kind: str, offsets, verbose: bool = False):
+def noise_trials(kind: str, offsets, verbose: bool = False, hand_params=None):
     """Per draw: (grasped, in-hand pose after closing relative to the centred brick's
-    [dx, dy, dz mm, yaw, tilt deg], carry drift (mm, deg) or None, wall s, simulated s)."""
+    [dx, dy, dz mm, yaw, tilt deg], carry drift (mm, deg) or None, {phase: (CPU s, simulated s)},
+    (hand-brick contact points, of them on the post) while held)."""
     out = []
     for i, off in enumerate(offsets):
-        rig = Rig(kind, brick_xy_yaw=off)
+        rig = Rig(kind, brick_xy_yaw=off, hand_params=hand_params)
         nominal = rig.X_WO()
         nominal[:2, 3] = TABLE.centre_xy
         nominal[:3, :3] = Rotation.from_euler("z", np.pi / 2).as_matrix()
@@ -419,24 +429,30 @@ def noise_trials(kind: str, offsets, verbose: bool = False):
         rig.move(rig.X_WE @ se3(None, (0, 0, -0.10)), 0.05, accel=0.5)
         rig.wait(0.2)
         drift = None
+        n_contacts = (0, 0)
         if ok and held(rig):
             X0 = rig.X_EO()
+            pts = rig.client.getContactPoints(rig.body, rig.brick_id)
+            post = getattr(rig.hand, "post_link", None)
+            n_contacts = (len(pts), sum(pt[3] == post for pt in pts))
             carry(rig)
             drift = pose_change(X0, rig.X_EO()) if held(rig) else None
-        out.append((ok and drift is not None, pose, drift, rig.wall, rig.steps * rig.dt))
+        costs = {ph: rig.cost(ph) for ph in ("free", "hold")}
+        out.append((ok and drift is not None, pose, drift, costs, n_contacts))
         rig.close()
         if verbose:
             d = "dropped" if drift is None else f"drift {drift[0]:.3f} mm {drift[1]:.3f} deg"
+            per = ", ".join(f"{ph} {c / t:.2f}" for ph, (c, t) in costs.items() if t > 0)
             print(
                 f"  {kind} draw {i:2d}: dx {off[0] * 1e3:6.1f} mm dy {off[1] * 1e3:6.1f} mm "
                 f"yaw {np.degrees(off[2]):6.1f} deg: closed {ok}, {d}, "
-                f"{out[-1][3] / out[-1][4]:.2f} s/s",
+                f"{n_contacts[0]} contacts ({n_contacts[1]} post), CPU s/s {per}",
                 flush=True,
             )
     return out
 
 
-def report_noise(kind, rows_, row):
+def report_noise(kind, rows_, row, hand_params=None):
     n = len(rows_)
     g = sum(r[0] for r in rows_)
     row(f"{kind}: grasped and carried under the paper's noise", 100 * g / n, f"of {n} draws", "%")
@@ -461,8 +477,21 @@ def report_noise(kind, rows_, row):
             "<= 2 deg",
             "deg",
         )
-    wall = sum(r[3] for r in rows_) / sum(r[4] for r in rows_)
-    row(f"{kind}: wall time per simulated second at 0.5 ms, 50 iterations", wall, "", "s/s")
+    hp = hand_params or (SOFT_HAND if kind == "soft" else HARD_GRIPPER)
+    setting = f"{hp.time_step * 1e3:.2f} ms, {hp.solver_iterations} it., {hp.constraint_solver}"
+    for ph, what in (("free", "free-space motion"), ("hold", "closing, holding, carrying")):
+        cpu = sum(r[3][ph][0] for r in rows_)
+        sim = sum(r[3][ph][1] for r in rows_)
+        target = "<= 0.3 s/s" if kind == "soft" and ph == "hold" else ""
+        row(f"{kind}: CPU s per simulated s, {what} ({setting})", cpu / sim, target, "s/s")
+    held_rows = [r[4] for r in rows_ if r[4][0]]
+    if held_rows:
+        row(
+            f"{kind}: hand-brick contact points while held (median; on the post)",
+            float(np.median([h[0] for h in held_rows])),
+            f"post {np.median([h[1] for h in held_rows]):.0f}",
+            "",
+        )
 
 
 if __name__ == "__main__":

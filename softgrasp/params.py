@@ -286,7 +286,8 @@ class SoftHandParams:
     - geometry, mass and tip stiffness: SoMo's calibrated finger (examples/.../finger_def.yaml,
       after Abondance, Teeple, Wood, "A dexterous soft robotic hand for delicate in-hand
       manipulation", RA-L 2020): 100 mm long, 10 segments of 23 x 17 x 10 mm and 2.94 g, tip
-      stiffness 6.1 N/m in the bending plane and 29 N/m across it (off-axis joint 4.7x stiffer).
+      stiffness 6.1 N/m in the bending plane and 29 N/m across it (off-axis joint 4.7x stiffer);
+      here the same finger as ``n_segments`` segments of L / n (fewer links, same tip behaviour).
       The joint stiffness follows from the tip stiffness of the straight chain, exactly:
       k = K_tip * l^2 * n (n + 1) (2 n + 1) / 6 with l = L / n.
     - pressure torque: the same finger's blocked tip force, 0.75 N at 100 kPa. A chain whose tip is
@@ -318,7 +319,9 @@ class SoftHandParams:
     - Palm post: a rigid column under the palm on the hand's axis, its foot ``post_gap`` above the
       stud tops at the grasp pose: the brick's top meets it if the brick is pushed up or tips about
       its long axis. Real counterpart: the hub the four finger mounts are screwed to, extended by a
-      printed stand-off with a rubber foot (the paper's Fig. 1b shows no such part: an addition).
+      printed stand-off ending in four hemispherical rubber bumpers (``post_feet``) over the four
+      central studs (the paper's Fig. 1b shows no such part: an addition). A bumper meets a stud top
+      in one contact point; the flat foot it replaces met each of 4-5 studs in four.
     - Grasp height: E so that the fingertips meet the faces ``tip_clearance`` above the table.
     - Full pressure 100 kPa: the pressure at which the finger's blocked force is calibrated (SoMo),
       so no extrapolation; it curls a free finger 2.2 rad, over twice the 2 beta = 1.0 rad at which
@@ -329,7 +332,11 @@ class SoftHandParams:
 
     n_fingers: int = 4  # two facing pairs (fingers 0, 1 at +x of E; 2, 3 at -x)
     pair_spacing: float = 0.035  # m between the axes of the two fingers of a pair (along E's y)
-    n_segments: int = 10  # SoMo: 10 segments per actuator
+    # Segments per finger. SoMo uses 10; 5 keep the tip stiffness and blocked force exact (the joint
+    # stiffness and torque are re-derived from them for any n, below) and halve the hand's degrees
+    # of freedom, the factor every contact row's solve scales with (bench_hands: 10 segments cost
+    # 0.40 s of CPU per simulated second holding the brick, 5 cost 0.18, at the step below).
+    n_segments: int = 5
     finger_length: float = 0.100  # m, SoMo's calibrated finger
     finger_width: float = 0.023  # m across the bending plane (SoMo: 0.46 / 20)
     finger_thickness: float = 0.017  # m in the bending plane (SoMo: 0.34 / 20)
@@ -342,13 +349,19 @@ class SoftHandParams:
     tip_stiffness_lateral: float = 29.0  # N/m at the tip, across it (same source)
     blocked_force: float = 0.75  # N at the straight finger's tip at ``blocked_force_kpa``
     blocked_force_kpa: float = 100.0
-    # Damping ratio of the slowest bending mode; joint damping c = 2 zeta sqrt(k I_chain).
+    # Joint damping c = 2 zeta sqrt(k I) with I one segment's inertia about its joint plus the
+    # armature: zeta of a single joint's rotor. The chain's slowest bending mode is damped less
+    # (zeta_1 = c omega_1 / 2k, about 0.2 with 5 segments and the armature below: a free finger
+    # rings for about a second after a pressure step).
     damping_ratio: float = 0.7
-    # Rotational inertia added to every segment (kg m^2, all axes; "armature" as in MuJoCo): an
-    # explicit spring on a 3 g, 10 mm segment is stable only while sqrt(k / I) dt < 2; with the
-    # off-axis joint's 1.1 N m/rad, 1.2e-5 keeps sqrt(k / I) dt at 1.3 at pybullet's default 1/240 s
-    # step (0.15 at 0.5 ms). It slows the fingers' fastest modes and leaves statics untouched.
-    armature: float = 1.2e-5
+    # Rotational inertia added to every segment (kg m^2, all axes; "armature" as in MuJoCo). The
+    # explicit springs are stable only while the chain's fastest mode, about 2 sqrt(k / I) (n equal
+    # rotors on n springs), stays below omega dt = 1 with the damping below; at 1/480 s and the
+    # 5-segment off-axis joint (0.64 N m/rad) that needs I > 1.1e-5, and 1.2e-5 measurably set a
+    # 10-segment hand shaking at 1/480 s. 3e-5: 2 sqrt(k / I) dt = 0.61. A quasi-static finger: the
+    # rotor slows the closing (slowest bending mode 19 rad/s, settled well inside the 0.5 s ramp)
+    # and leaves statics untouched; the hand translates during carries, which armature does not resist.
+    armature: float = 3e-5
     max_pressure_kpa: float = 100.0  # SoMo's calibration pressure (see the docstring)
     inflate_time: float = 0.5  # s, the pressure ramps linearly (valve and line delay)
     lateral_friction: float = 1.2  # finger against ABS (pair coefficient)
@@ -359,12 +372,37 @@ class SoftHandParams:
         0.024,
         0.040,
     )  # m along E's x, y; inside the stud field's 32 x 64
+    # Feet of the post, rubber hemispheres (10 mm bumpers, e.g. 3M Bumpon SJ5302: 11.1 mm dia.):
+    # (x, y) of their centres in E, m, over the four central studs of a centred brick (studs at
+    # +/-8 mm across and +/-8, +/-24 mm along it). A sphere meets a stud in one contact point where the
+    # flat column met each stud in four (16-20 of the hand's ~30 contacts); empty: the flat column.
+    post_feet: tuple[tuple[float, float], ...] = (
+        (0.008, 0.008),
+        (0.008, -0.008),
+        (-0.008, 0.008),
+        (-0.008, -0.008),
+    )
+    post_foot_radius: float = 0.005  # m
     post_gap: float = (
         0.0  # m between the post's foot and the stud tops at the grasp pose (touching)
     )
     tip_clearance: float = 0.003  # m: the tips seat on the faces this far above the table
     post_friction: float = 0.8  # rubber foot on ABS (pair coefficient)
-    post_spinning_friction: float = 0.0027  # m, (2/3) mu a over a 5 mm-radius foot patch
+    # m, (2/3) mu a per foot: a rubber hemisphere (R 5 mm, E about 2 MPa) under a quarter of a
+    # ~1 N press has a Hertz patch a = (3 F R / 4 E*)^(1/3) = 0.7 mm
+    post_spinning_friction: float = 0.00038
+    # Simulation settings the hand is validated at (bench_hands): the robot world's 1/480 s step and
+    # Bullet's MLCP solver with Dantzig's pivoting method (pybullet constraintSolverType 3). Bullet
+    # never warm-starts multibody contact rows, so its default PGS, restarted from zero every step,
+    # leaves the static friction that holds the brick under-converged: at 1/480 s and 50 iterations
+    # the held brick creeps 0.9 mm/s with no load but gravity (none at 200 iterations, 2.7x the
+    # cost: 0.52 s of CPU per simulated second); the pivoting solve of the ~15 contacts of a grasp
+    # costs less than 50 PGS iterations. Bullet still runs PGS iterations beside it (its fallback
+    # when a pivoting solve fails, e.g. on coincident contact points): at 50 the brick crept
+    # 0.19 mm in 2 s of holding, at 200 0.003 mm, for 8 % more CPU (bench_hands, one grasp).
+    time_step: float = 1.0 / 480.0  # s
+    solver_iterations: int = 200
+    constraint_solver: str = "dantzig"  # "dantzig" (MLCP) or "pgs" (Bullet's default)
     rgba: tuple[float, float, float, float] = (0.62, 0.32, 0.86, 1.0)  # violet tinted silicone
     palm_rgba: tuple[float, float, float, float] = (0.15, 0.15, 0.17, 1.0)
 
@@ -484,6 +522,10 @@ class HardGripperParams:
     lateral_friction: float = 0.35  # tip against ABS (pair coefficient)
     spinning_friction: float = 0.0017  # m, mu r_mean of the tip's patch (pair coefficient)
     rgba: tuple[float, float, float, float] = (0.20, 0.20, 0.22, 1.0)
+    # Simulation settings its bench figures were measured at (bench_hands' floating rig).
+    time_step: float = 1.0 / 2000.0  # s
+    solver_iterations: int = 50
+    constraint_solver: str = "pgs"
 
     @property
     def closed_gap(self) -> float:

@@ -28,6 +28,10 @@ def client():
 @pytest.mark.parametrize("hand", ["soft", "hard"])
 def test_forward_kinematics_matches_the_simulated_chain(client, hand):
     client.resetSimulation()
+    # The soft hand checks its springs' stability at the client's step when it loads: use its own.
+    client.setPhysicsEngineParameter(
+        fixedTimeStep=SOFT_HAND.time_step if hand == "soft" else 1 / 240
+    )
     arm = Arm(client, hand, joint_offsets=np.zeros(7))
     rng = np.random.default_rng(0)
     for _ in range(5):
@@ -85,9 +89,11 @@ def test_joint_offsets_make_fk_differ_from_truth_by_millimetres(client):
 def test_servo_holds_the_commanded_measured_angles(client):
     client.resetSimulation()
     client.setGravity(0, 0, -9.81)
+    dt = SOFT_HAND.time_step  # the step the soft hand's springs are stable at
+    client.setPhysicsEngineParameter(fixedTimeStep=dt)
     arm = Arm(client, "soft")
-    for _ in range(480):
-        arm.hand.before_step(1 / 240)
+    for _ in range(int(round(2.0 / dt))):
+        arm.hand.before_step(dt)
         client.stepSimulation()
     assert np.abs(arm.measured_q() - arm.home).max() < 2e-3
 

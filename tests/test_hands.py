@@ -5,24 +5,35 @@ import pytest
 
 from softgrasp.params import BLOCK_COLOURS, HARD_GRIPPER, SOFT_HAND, TABLE
 from softgrasp.sim.arm import Arm
-from softgrasp.sim.hands import free_fingertip, hand_class
+from softgrasp.sim.hands import configure_physics, free_fingertip, hand_class
 from softgrasp.sim.scene import connect
 
-DT = 1.0 / 2000.0  # the soft fingers' explicit springs need 0.5 ms steps
+
+def _world(p):
+    c = connect()
+    c.setGravity(0, 0, -9.81)
+    configure_physics(c, p)  # the step, iterations and solver the hand is validated at
+    return c
 
 
 @pytest.fixture()
 def world():
-    c = connect()
-    c.setGravity(0, 0, -9.81)
-    c.setPhysicsEngineParameter(fixedTimeStep=DT, numSolverIterations=60)
+    c = _world(SOFT_HAND)
+    yield c
+    c.disconnect()
+
+
+@pytest.fixture()
+def hard_world():
+    c = _world(HARD_GRIPPER)
     yield c
     c.disconnect()
 
 
 def run(c, arm, seconds):
-    for _ in range(int(seconds / DT)):
-        arm.hand.before_step(DT)
+    dt = float(c.getPhysicsEngineParameters()["fixedTimeStep"])
+    for _ in range(int(round(seconds / dt))):
+        arm.hand.before_step(dt)
         c.stepSimulation()
 
 
@@ -58,7 +69,7 @@ def test_soft_hand_is_open_at_the_stated_span_and_bends_freely_to_tau_over_k(wor
     arm.hand.preshape(SOFT_HAND.max_pressure_kpa / 2)
     run(world, arm, 0.2)
     arm.hand.close()
-    run(world, arm, 1.0)
+    run(world, arm, 2.0)  # the chain's slowest mode rings (zeta_1 about 0.2, params.damping_ratio)
     q = arm.hand.joint_angles()
     theta = SOFT_HAND.torque_per_kpa * SOFT_HAND.max_pressure_kpa / SOFT_HAND.stiffness
     assert np.abs(q - theta).max() < 0.01  # stable, at the spring's equilibrium
@@ -74,10 +85,15 @@ def test_soft_hand_is_open_at_the_stated_span_and_bends_freely_to_tau_over_k(wor
 def test_splayed_finger_seats_vertically_on_the_brick_face_lower_than_it_started():
     # At a curl of twice the splay the free tip points straight down, one half-thickness outside
     # the brick's face, and has gone down (not up) from the open pose.
-    kpa = 2 * SOFT_HAND.mount_splay * SOFT_HAND.stiffness / (10 * SOFT_HAND.torque_per_kpa)
+    p = SOFT_HAND
+    kpa = 2 * p.mount_splay * p.stiffness / (p.n_segments * p.torque_per_kpa)
     inwards, upwards = free_fingertip(kpa)
-    reach = SOFT_HAND.open_span / 2 + SOFT_HAND.finger_thickness / 2 - SOFT_HAND.root_radius
-    assert inwards == pytest.approx(reach, abs=0.006)  # 10 discrete joints, not an arc
+    reach = p.open_span / 2 + p.finger_thickness / 2 - p.root_radius
+    # n discrete joints, not an arc: the chain's segments point theta / 2 = beta / n further inwards
+    # on average than the arc's (a joint at each segment's root), so its tip lands up to
+    # L sin(beta / n) further in (10 mm for 5 segments), never short of the arc's.
+    excess = inwards - reach
+    assert 0.0 < excess < p.finger_length * np.sin(p.mount_splay / p.n_segments) + 0.001
     assert upwards == pytest.approx(-SOFT_HAND.seat_drop, abs=0.003) and upwards < 0
     assert kpa < 0.6 * SOFT_HAND.max_pressure_kpa  # the rest of the curl squeezes
 
@@ -105,11 +121,38 @@ def test_soft_grasp_closes_on_the_side_faces_with_the_post_on_the_studs():
             assert lower > upper  # Bullet's "no limit"
         assert np.abs(rig.hand.joint_angles()).max() < 0.5
         assert np.abs(rig.hand.lateral_angles()).max() < 0.05
+        # The post meets the studs through its rubber feet, one contact point each (a flat foot
+        # made four per stud: half of all the hand's contact rows).
+        post = [
+            pt for pt in rig.client.getContactPoints(rig.body, rig.brick_id, rig.hand.post_link)
+        ]
+        assert 1 <= len(post) <= len(SOFT_HAND.post_feet)
+        assert sum(pt[9] for pt in post) > 0.05  # N: the post presses on the studs
     finally:
         rig.close()
 
 
-def test_hard_gripper_fingers_close_together_at_their_speed_until_they_meet(world):
+def test_held_brick_does_not_creep_in_the_hand_at_the_hands_solver_settings():
+    # Bullet restarts multibody contact rows from zero every step: under-converged static friction
+    # lets a held brick creep (PGS at 1/480 s, 50 iterations: 0.9 mm in the first second).
+    from softgrasp.geometry import invert, se3
+    from softgrasp.sim.hand_rig import Rig, grasp, held
+
+    rig = Rig("soft")
+    try:
+        assert grasp(rig, lift=0.0)
+        rig.move(rig.X_WE @ se3(None, (0, 0, -0.10)), 0.05, accel=0.5)
+        rig.wait(0.2)
+        assert held(rig)
+        X0 = rig.X_EO()
+        rig.wait(1.0)
+        assert np.linalg.norm((invert(X0) @ rig.X_EO())[:3, 3]) < 5e-5
+    finally:
+        rig.close()
+
+
+def test_hard_gripper_fingers_close_together_at_their_speed_until_they_meet(hard_world):
+    world = hard_world
     assert (HARD_GRIPPER.closed_gap, HARD_GRIPPER.open_span) == pytest.approx(
         (0.016, 0.05767), abs=1e-4
     )
@@ -195,3 +238,8 @@ def test_a_finger_that_cannot_be_stable_is_caught_when_the_hand_loads_and_names_
         settle_check(replace(SOFT_HAND, armature=1e-9), 1.0 / 480.0)
     with pytest.raises(HandParameterError, match="tip_stiffness_lateral"):
         settle_check(replace(SOFT_HAND, tip_stiffness_lateral=2000.0), 1.0 / 2000.0)
+    # The chain's fastest mode, not one joint's: 10 segments on the old 1.2e-5 armature shake at
+    # 1/480 s though sqrt(k / I) dt is only 0.64.
+    with pytest.raises(HandParameterError, match="armature"):
+        settle_check(replace(SOFT_HAND, n_segments=10, armature=1.2e-5), 1.0 / 480.0)
+    settle_check(SOFT_HAND, SOFT_HAND.time_step)  # the hand as validated passes

@@ -4,6 +4,11 @@ The hand is loaded alone (its flange a free body) and moved along scripted paths
 constraint to the world, like an arm whose wrist follows its trajectory: no arm dynamics, no
 kinematic error, so what moves the brick in the hand is the hand alone. Poses are world-frame
 4x4 matrices, metres; E is the hand's tool frame.
+
+The rig steps at the hand's own simulation settings (``time_step``, ``solver_iterations``,
+``constraint_solver`` of its parameters) unless told otherwise, and books the CPU time
+(``time.process_time``) and simulated time of every step under the current ``phase``
+("free": moving without the brick in hand; "hold": closing, holding, carrying).
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ from ..geometry import invert, rot_z, se3
 from ..models import brick_model
 from ..params import BRICK, TABLE
 from .bodies import create_brick, create_table, pose_from_pybullet, pose_to_pybullet
-from .hands import hand_class, urdf_frame_link
+from .hands import configure_physics, hand_class, urdf_frame_link
 from .scene import connect, quiet_native_output
 
 #: E pointing down (E's z = -world z), E's x along world x.
@@ -32,8 +37,8 @@ class Rig:
     """A pybullet world with the table, a brick and a floating hand of ``kind``."""
 
     kind: str = "soft"
-    dt: float = 1.0 / 2000.0
-    solver_iterations: int = 50
+    dt: float | None = None  # s; None: the hand's ``time_step``
+    solver_iterations: int | None = None  # None: the hand's
     hand_params: object = None
     gravity: bool = True
     brick: bool = True
@@ -44,17 +49,27 @@ class Rig:
     )  # offset from the hand's axis, m, rad
     client: object = field(init=False)
     steps: int = field(init=False, default=0)
-    wall: float = field(init=False, default=0.0)
+    cpu: float = field(init=False, default=0.0)
+    phase: str = field(init=False, default="free")
+    #: phase -> [CPU s, steps]
+    phases: dict = field(init=False, default_factory=dict)
     _quat_cache: tuple | None = field(init=False, default=None, repr=False)
 
     def __post_init__(self):
+        from ..params import HARD_GRIPPER, SOFT_HAND
+
         c = self.client = connect()
         c.setGravity(0, 0, -9.81 if self.gravity else 0.0)
+        cls = hand_class(self.kind)
+        hp = self.hand_params or (SOFT_HAND if self.kind == "soft" else HARD_GRIPPER)
+        self.dt = hp.time_step if self.dt is None else self.dt
+        if self.solver_iterations is None:
+            self.solver_iterations = hp.solver_iterations
+        configure_physics(c, hp)
         c.setPhysicsEngineParameter(
             fixedTimeStep=self.dt, numSolverIterations=self.solver_iterations
         )
         self.table = create_table(c, visual=True)
-        cls = hand_class(self.kind)
         text = (
             '<?xml version="1.0"?><robot name="floating_hand">'
             + urdf_frame_link("flange", 0.5, 1e-3)
@@ -67,11 +82,7 @@ class Rig:
         )
         path = Path(tempfile.gettempdir()) / f"softgrasp_rig_{self.kind}_{abs(hash(text))}.urdf"
         path.write_text(text)
-        from ..params import HARD_GRIPPER, SOFT_HAND
-
-        self.length = (
-            self.hand_params or (SOFT_HAND if self.kind == "soft" else HARD_GRIPPER)
-        ).length
+        self.length = hp.length
         self.X_WE = se3(R_DOWN, (TABLE.centre_xy[0], TABLE.centre_xy[1], TABLE.top_height + 0.25))
         pos, quat = pose_to_pybullet(self.X_WF)
         with quiet_native_output():
@@ -134,15 +145,24 @@ class Rig:
         self.client.changeConstraint(self.cid, pos, quat, maxForce=2000)
 
     def step(self, n: int = 1, each=None) -> None:
-        t = time.perf_counter()
+        t = time.process_time()
         before, dt, sim = self.hand.before_step, self.dt, self.client.stepSimulation
         for _ in range(n):
             before(dt)
             if each is not None:
                 each()
             sim()
-        self.wall += time.perf_counter() - t
+        spent = time.process_time() - t
+        self.cpu += spent
         self.steps += n
+        booked = self.phases.setdefault(self.phase, [0.0, 0])
+        booked[0] += spent
+        booked[1] += n
+
+    def cost(self, phase: str) -> tuple[float, float]:
+        """(CPU s, simulated s) booked under ``phase``."""
+        cpu, steps = self.phases.get(phase, (0.0, 0))
+        return cpu, steps * self.dt
 
     def wait(self, seconds: float, each=None) -> None:
         self.step(int(round(seconds / self.dt)), each)
@@ -232,6 +252,7 @@ def grasp(
     x, y = TABLE.centre_xy
     X = se3(R_DOWN, (x, y, z))
     rig.set_hand(X @ se3(None, (0, 0, -0.05)), teleport=True)
+    rig.phase = "free"
     rig.wait(0.2)
     if rig.kind == "soft":
         # Guarded descent to the post: aim ``overshoot`` below the planned pose, stop when the post
@@ -244,10 +265,12 @@ def grasp(
         # close, then seat the post on the studs again (guarded): the third contact.
         X_seat = rig.X_WE.copy()
         rig.move(X_seat @ se3(None, (0, 0, -retract)), speed)
+        rig.phase = "hold"
         rig.hand.close()
         rig.wait(close_time)
         rig.move(X_seat @ se3(None, (0, 0, overshoot)), 0.01, stop=lambda: post_force(rig) > guard)
     else:
+        rig.phase = "hold"
         rig.hand.close()
         rig.wait(close_time)
     rig.move(rig.X_WE @ se3(None, (0, 0, -lift)), speed, accel=0.5)

@@ -47,31 +47,34 @@ def _box_inertia(mass: float, size, armature=(0.0, 0.0, 0.0)) -> str:
     return f'<inertia ixx="{ixx:.3e}" ixy="0" ixz="0" iyy="{iyy:.3e}" iyz="0" izz="{izz:.3e}"/>'
 
 
-def _boxes_xml(name: str, boxes, rgba) -> str:
+def _boxes_xml(name: str, boxes, rgba, spheres=()) -> str:
     col = " ".join(f"{v:.3f}" for v in rgba)
     out = ""
-    for size, centre in boxes:
-        s = " ".join(f"{v:.6f}" for v in size)
+    shapes = [
+        (f'<box size="{" ".join(f"{v:.6f}" for v in size)}"/>', centre) for size, centre in boxes
+    ]
+    shapes += [(f'<sphere radius="{radius:.6f}"/>', centre) for radius, centre in spheres]
+    for geometry, centre in shapes:
         c = " ".join(f"{v:.6f}" for v in centre)
         out += (
-            f'<visual><origin xyz="{c}"/><geometry><box size="{s}"/></geometry>'
+            f'<visual><origin xyz="{c}"/><geometry>{geometry}</geometry>'
             f'<material name="{name}_m"><color rgba="{col}"/></material></visual>'
-            f'<collision><origin xyz="{c}"/><geometry><box size="{s}"/></geometry></collision>'
+            f'<collision><origin xyz="{c}"/><geometry>{geometry}</geometry></collision>'
         )
     return out
 
 
 def urdf_box_link(
-    name: str, size, centre, mass: float, rgba, armature=(0.0, 0.0, 0.0), extra=()
+    name: str, size, centre, mass: float, rgba, armature=(0.0, 0.0, 0.0), extra=(), spheres=()
 ) -> str:
     """A URDF link with one box (full extents ``size``) at ``centre`` in the link frame, and the
-    ``extra`` (size, centre) boxes (collision and visual, no mass); ``armature`` (kg m^2) is added
-    to the box's principal inertias."""
+    ``extra`` (size, centre) boxes and (radius, centre) ``spheres`` (collision and visual, no
+    mass); ``armature`` (kg m^2) is added to the box's principal inertias."""
     c = " ".join(f"{v:.6f}" for v in centre)
     return (
         f'<link name="{name}"><inertial><origin xyz="{c}"/><mass value="{mass:.6f}"/>'
         f"{_box_inertia(mass, size, armature)}</inertial>"
-        f"{_boxes_xml(name, [(size, centre), *extra], rgba)}</link>"
+        f"{_boxes_xml(name, [(size, centre), *extra], rgba, spheres)}</link>"
     )
 
 
@@ -108,8 +111,14 @@ def urdf_joint(
 
 def soft_hand_urdf(parent: str, p: SoftHandParams = SOFT_HAND) -> str:
     """Palm, post and fingers below link ``parent`` (the flange F); the tool link ``tool`` is at E."""
-    post_h = p.length - p.palm_height - p.post_bottom_above_E
+    # The post's column ends at the feet's centres: each foot, a rubber hemisphere, reaches
+    # ``post_foot_radius`` below it to the foot level (``post_bottom_above_E``). No feet: the column's
+    # flat end is the foot.
+    r_foot = p.post_foot_radius if p.post_feet else 0.0
+    post_h = p.length - p.palm_height - p.post_bottom_above_E - r_foot
     post = ((p.post_size[0], p.post_size[1], post_h), (0, 0, p.palm_height + post_h / 2))
+    # The palm's frame is the flange's, E's shifted along z: the feet's (x, y) in E are the palm's.
+    feet = [(r_foot, (x, y, p.palm_height + post_h)) for x, y in p.post_feet]
     parts = [
         urdf_box_link(
             "palm",
@@ -118,6 +127,7 @@ def soft_hand_urdf(parent: str, p: SoftHandParams = SOFT_HAND) -> str:
             p.palm_mass,
             p.palm_rgba,
             extra=[post],
+            spheres=feet,
         ),
         urdf_joint("palm_mount", "fixed", parent, "palm"),
     ]
@@ -141,10 +151,12 @@ def soft_hand_urdf(parent: str, p: SoftHandParams = SOFT_HAND) -> str:
             # Bending about -y of the finger's frame (x radial, outwards): a positive angle curls the
             # tip inwards. Then the off-axis joint about x, through the same point.
             parts.append(urdf_frame_link(knuckle, mass=1e-4, inertia=p.armature))
-            # No joint limits: a limit costs Bullet two solver rows per joint and step (160 rows
-            # for the hand, about a third of the step's cost) and none is ever reached (a finger
-            # closed on the brick bends 0.2 rad per joint, 0.002 rad off-axis; ``settle_check``
-            # rejects a finger past 1.7 rad). Removing them leaves every trajectory bit-identical.
+            # No joint limits: a limit costs Bullet two solver rows per joint and step (4 per
+            # segment) and none is ever reached (a finger closed on the brick bends 0.2-0.4 rad per
+            # joint, 0.002 rad off-axis; ``settle_check`` rejects a finger past 1.7 rad). Removing
+            # them leaves every trajectory bit-identical.
+            # No collision filter either: pybullet loads a URDF without self-collision, so segment
+            # against segment, finger against palm and finger against finger make no contacts.
             parts.append(
                 urdf_joint(f"finger{f}_bend{s}", "continuous", prev, knuckle, xyz, rpy, (0, -1, 0))
             )
@@ -331,7 +343,7 @@ class SoftHand(_Hand):
         self._n_bend = n
         self._rate_per_s = p.max_pressure_kpa / p.inflate_time
         self._torque_per_kpa = p.torque_per_kpa
-        # Bound methods looked up once: the controller runs every 0.5 ms step.
+        # Bound methods looked up once: the controller runs every step.
         self._get_states = client.getJointStates
         self._set_motors = client.setJointMotorControlArray
         self._torque_mode = client.TORQUE_CONTROL
@@ -446,6 +458,26 @@ class HardGripper(_Hand):
         return self.params.open_span - float(sum(q))
 
 
+SOLVER_TYPES = {"pgs": 1, "dantzig": 3}  # pybullet's CONSTRAINT_SOLVER_LCP_SI, _LCP_DANTZIG
+
+
+def configure_physics(client, p) -> None:
+    """Set ``client``'s step, iterations and constraint solver to those hand ``p`` is validated at
+    (``time_step``, ``solver_iterations``, ``constraint_solver``)."""
+    if p.constraint_solver not in SOLVER_TYPES:
+        raise ValueError(
+            f"constraint_solver must be one of {', '.join(SOLVER_TYPES)}, got {p.constraint_solver!r}"
+        )
+    from .scene import quiet_native_output
+
+    with quiet_native_output():  # the solver switch prints a banner
+        client.setPhysicsEngineParameter(
+            fixedTimeStep=p.time_step,
+            numSolverIterations=p.solver_iterations,
+            constraintSolverType=SOLVER_TYPES[p.constraint_solver],
+        )
+
+
 def hand_class(kind: str):
     """The controller class of hand ``kind`` ("soft" or "hard")."""
     if kind not in HAND_KINDS:
@@ -465,13 +497,16 @@ def settle_check(p: SoftHandParams, dt: float, seconds: float = 0.3) -> None:
     Cached per parameter set and time step."""
     from .scene import connect, quiet_native_output
 
-    # A-priori stability of the explicit springs: sqrt(k / I) dt < 2 on the stiffest joint.
+    # A-priori stability of the explicit springs: the chain's fastest mode, about 2 sqrt(k / I) for
+    # n equal rotors on n springs, times dt below 1 on the stiffest joint (symplectic Euler with
+    # damping ratio 0.7 diverges near 1.0; 1.27 was measured to set a hand shaking).
     inertia = p.finger_mass / p.n_segments * p.segment_length**2 / 3 + p.armature
-    omega_dt = np.sqrt(p.lateral_stiffness / inertia) * dt
-    if omega_dt >= 1.5:
+    omega_dt = 2 * np.sqrt(p.lateral_stiffness / inertia) * dt
+    if omega_dt >= 1.0:
         raise HandParameterError(
             f"armature={p.armature} kg m^2 is too small for the off-axis stiffness "
-            f"{p.lateral_stiffness:.3g} N m/rad (tip_stiffness_lateral={p.tip_stiffness_lateral} N/m) at dt={dt:.2e} s (sqrt(k/I) dt = {omega_dt:.2f} >= 1.5)"
+            f"{p.lateral_stiffness:.3g} N m/rad (tip_stiffness_lateral={p.tip_stiffness_lateral} N/m) "
+            f"at dt={dt:.2e} s (2 sqrt(k/I) dt = {omega_dt:.2f} >= 1)"
         )
     import tempfile
     from pathlib import Path
@@ -479,7 +514,8 @@ def settle_check(p: SoftHandParams, dt: float, seconds: float = 0.3) -> None:
     c = connect()
     try:
         c.setGravity(0, 0, -9.81)
-        c.setPhysicsEngineParameter(fixedTimeStep=dt, numSolverIterations=50)
+        configure_physics(c, p)
+        c.setPhysicsEngineParameter(fixedTimeStep=dt)
         text = (
             '<?xml version="1.0"?><robot name="hand">'
             + urdf_frame_link("flange", 0.5, 1e-3)
