@@ -400,6 +400,13 @@ class SoftHandParams:
     # costs less than 50 PGS iterations. Bullet still runs PGS iterations beside it (its fallback
     # when a pivoting solve fails, e.g. on coincident contact points): at 50 the brick crept
     # 0.19 mm in 2 s of holding, at 200 0.003 mm, for 8 % more CPU (bench_hands, one grasp).
+    # Caveat: Bullet's multibody MLCP (btMultiBodyMLCPConstraintSolver) takes the normal and the
+    # two lateral friction rows of each contact but not the torsional one, so ``spinning_friction``
+    # and ``post_spinning_friction`` act only in steps where it falls back to PGS. Torsion about a
+    # contact normal then comes from the spread of a manifold's points (up to four per pad, over the
+    # pad-face overlap): a pad flat on a face keeps it, a grasp on one edge line or a single point
+    # has less. Grasps far off the brick's centre along its long axis (only one finger pair on it,
+    # |dy| > 35 mm) drop more often than under PGS (bench_hands --noise-only).
     time_step: float = 1.0 / 480.0  # s
     solver_iterations: int = 200
     constraint_solver: str = "dantzig"  # "dantzig" (MLCP) or "pgs" (Bullet's default)

@@ -19,7 +19,9 @@ fingers with hard tips under POSITION_CONTROL with a 20 N force limit and a clos
 until its force limit, then it stalls.
 
 A soft hand's parameters are checked when it loads (``settle_check``): a finger that explodes or
-passes through a brick is an error naming the parameter to change.
+passes through a brick is an error naming the parameter to change. Each hand's parameters also name
+the simulation settings it is validated at (``time_step``, ``solver_iterations``,
+``constraint_solver``); ``configure_physics`` applies them to a client.
 """
 
 from __future__ import annotations
