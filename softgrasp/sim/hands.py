@@ -460,24 +460,20 @@ class HardGripper(_Hand):
         return self.params.open_span - float(sum(q))
 
 
-SOLVER_TYPES = {"pgs": 1, "dantzig": 3}  # pybullet's CONSTRAINT_SOLVER_LCP_SI, _LCP_DANTZIG
-
-
 def configure_physics(client, p) -> None:
     """Set ``client``'s step, iterations and constraint solver to those hand ``p`` is validated at
     (``time_step``, ``solver_iterations``, ``constraint_solver``)."""
-    if p.constraint_solver not in SOLVER_TYPES:
-        raise ValueError(
-            f"constraint_solver must be one of {', '.join(SOLVER_TYPES)}, got {p.constraint_solver!r}"
-        )
-    from .scene import quiet_native_output
+    from .scene import set_physics
 
-    with quiet_native_output():  # the solver switch prints a banner
-        client.setPhysicsEngineParameter(
-            fixedTimeStep=p.time_step,
-            numSolverIterations=p.solver_iterations,
-            constraintSolverType=SOLVER_TYPES[p.constraint_solver],
-        )
+    set_physics(client, p.time_step, p.solver_iterations, p.constraint_solver)
+
+
+def hand_parameters(kind: str, p=None):
+    """The parameters of hand ``kind`` ("soft" | "hard"): ``p``, or the hand's defaults."""
+    hand_class(kind)
+    if p is not None:
+        return p
+    return SOFT_HAND if kind == "soft" else HARD_GRIPPER
 
 
 def hand_class(kind: str):

@@ -17,6 +17,7 @@ import numpy as np
 from ..camera import look_at
 from ..params import ARM, GRASP, ArmParams
 from .arm import Arm
+from .hands import configure_physics, hand_parameters
 from .scene import TabletopScene
 
 
@@ -49,13 +50,10 @@ class RobotWorld(TabletopScene):
         super().__init__(seed=seed, n_blocks=n_blocks, poses=poses, gui=gui, **kwargs)
 
     def reset(self, poses) -> None:
-        """Rebuild table and bricks (settled), then load the arm at home with the finer robot time step."""
+        """Rebuild table and bricks (settled), then load the arm at home, stepping as its hand is
+        validated at (``time_step``, ``solver_iterations``, ``constraint_solver`` of its parameters)."""
         super().reset(poses)
-        self.client.setPhysicsEngineParameter(
-            fixedTimeStep=GRASP.time_step,
-            numSolverIterations=GRASP.solver_iterations,
-            deterministicOverlappingPairs=1,
-        )
+        configure_physics(self.client, hand_parameters(self.hand_kind, self.hand_params))
         self.arm = Arm(
             self.client,
             self.hand_kind,
@@ -67,7 +65,8 @@ class RobotWorld(TabletopScene):
 
     @property
     def dt(self) -> float:
-        return GRASP.time_step
+        """The physics step, s: the one the hand is validated at."""
+        return hand_parameters(self.hand_kind, self.hand_params).time_step
 
     def step(self, n: int = 1) -> None:
         """Advance n physics steps, running the hand's controller before each."""

@@ -96,6 +96,28 @@ class Block:
     colour: str
 
 
+#: pybullet's constraint solvers by name: CONSTRAINT_SOLVER_LCP_SI (Bullet's default, projected
+#: Gauss-Seidel) and CONSTRAINT_SOLVER_LCP_DANTZIG (MLCP, Dantzig's pivoting method).
+SOLVER_TYPES = {"pgs": 1, "dantzig": 3}
+
+
+def set_physics(client, time_step: float, solver_iterations: int, solver: str = "pgs") -> None:
+    """Set ``client``'s step (s), solver iterations and constraint solver (a ``SOLVER_TYPES`` name),
+    with deterministic pair ordering. Every world sets all three, so a client reused across
+    worlds never keeps another world's solver."""
+    if solver not in SOLVER_TYPES:
+        raise ValueError(
+            f"constraint solver must be one of {', '.join(SOLVER_TYPES)}, got {solver!r}"
+        )
+    with quiet_native_output():  # a solver switch prints a banner
+        client.setPhysicsEngineParameter(
+            fixedTimeStep=time_step,
+            numSolverIterations=solver_iterations,
+            constraintSolverType=SOLVER_TYPES[solver],
+            deterministicOverlappingPairs=1,
+        )
+
+
 class TabletopScene:
     """Table, bricks and the mounted sensor in a fresh pybullet world.
 
@@ -133,11 +155,7 @@ class TabletopScene:
         c = self.client
         c.resetSimulation()
         c.setGravity(0, 0, -PHYSICS.gravity)
-        c.setPhysicsEngineParameter(
-            fixedTimeStep=PHYSICS.time_step,
-            numSolverIterations=PHYSICS.solver_iterations,
-            deterministicOverlappingPairs=1,
-        )
+        set_physics(c, PHYSICS.time_step, PHYSICS.solver_iterations)
         # Floor and table are traced, not rasterized, except for the eyes of a GUI window.
         self.floor = create_floor(c, visual=self.gui)
         self.table = create_table(c, visual=self.gui)

@@ -18,22 +18,14 @@ import numpy as np
 
 from ..geometry import PoseError, invert, pose_error, rot_z, se3, transform_points
 from ..models import Model
-from ..params import GRASP, HARD_GRIPPER, SOFT_HAND, TABLE, GraspParams
+from ..params import GRASP, TABLE, GraspParams
 from ..sim.arm import forward_kinematics
-from ..sim.hands import hand_class
+from ..sim.hands import hand_parameters
 
 #: Outcomes of a grasp.
 #: "blocked": the guarded descent stopped before the grasp pose (a rigid jaw landed on the
 #: brick), so the hand never closed, as a robot would abort.
 GRASP_OUTCOMES = ("grasped", "dropped", "missed", "knocked_off", "unreachable", "blocked")
-
-
-def hand_parameters(hand: str, hand_params=None):
-    """The parameters of hand ``hand`` ("soft" | "hard"): ``hand_params``, or the hand's defaults."""
-    hand_class(hand)
-    if hand_params is not None:
-        return hand_params
-    return SOFT_HAND if hand == "soft" else HARD_GRIPPER
 
 
 def grasp_poses(

@@ -64,6 +64,12 @@ def insert(
         return False, timings
     world.follow(carry, arm.path_times(carry, p.carry_speed))
     lap("carry")
+    # Down at the hand's near-block speed to ``GraspParams.guard_start`` above the seat (more than
+    # the arm's millimetre-level error), then the guarded descent.
+    near = arm.plan_line(se3(None, (0.0, 0.0, GRASP.guard_start)) @ X_WE, carry[-1], step=0.01)
+    if near is None:
+        return False, timings
+    world.follow(near, arm.path_times(near, GRASP.move_speed))
     if world.guarded_line(se3(None, (0.0, 0.0, -p.press_depth)) @ X_WE, p.insert_speed) is None:
         return False, timings
     if on_stage is not None:

@@ -170,9 +170,9 @@ def run_trial(
             record.inhand_likelihood = (
                 None if ih.likelihood is None else round(float(ih.likelihood), 4)
             )
-            if ih.X_EO_est is not None:
+            if ih.ok:
                 X_EO = ih.X_EO_est
-            else:
+            else:  # the robot goes on with the planned grasp
                 record.reason = f"in-hand localization failed: {ih.reason}"
         # Insert and lift.
         at_contact = {}
