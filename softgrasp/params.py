@@ -413,6 +413,10 @@ class SoftHandParams:
     # pad-face overlap): a pad flat on a face keeps it, a grasp on one edge line or a single point
     # has less. Grasps far off the brick's centre along its long axis (only one finger pair on it,
     # |dy| > 35 mm) drop more often than under PGS (bench_hands --noise-only).
+    # The MLCP also treats contacts as rigid: ``pad_stiffness`` and ``pad_damping_ratio`` act only
+    # under PGS (a closed grasp's finger contacts penetrate 0.010 mm under the MLCP, 0.111 mm under
+    # PGS at 200 iterations, for the same 1.6-1.7 N of grip), so the patch is the pad-face overlap
+    # of the rigid segments, not a compliant one.
     time_step: float = 1.0 / 480.0  # s
     solver_iterations: int = 200
     constraint_solver: str = "dantzig"  # "dantzig" (MLCP) or "pgs" (Bullet's default)

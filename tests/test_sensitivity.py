@@ -17,9 +17,10 @@ def test_every_run_is_one_parameter_scaled_on_the_main_experiments_trials():
 
 
 def test_hand_variant_scales_only_its_parameter():
-    hand = sens.hand_variant("pad_stiffness", 2.0)
-    assert hand.pad_stiffness == 2.0 * SOFT_HAND.pad_stiffness
+    hand = sens.hand_variant("damping_ratio", 2.0)
+    assert hand.damping_ratio == 2.0 * SOFT_HAND.damping_ratio
     assert hand.lateral_friction == SOFT_HAND.lateral_friction
+    assert hand.damping > SOFT_HAND.damping  # what the controller uses follows
     with pytest.raises(ValueError, match="unknown parameter 'stiffnes'"):
         sens.hand_variant("stiffnes", 2.0)
 

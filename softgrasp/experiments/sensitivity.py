@@ -5,7 +5,7 @@ to ``FACTORS`` times its default, one at a time, and S and SI run the first ``TR
 both scenarios with that hand: noise draw i / scene seed i is trial i, as in the main experiments,
 whose rows (``noise.csv``, ``complete.csv``) are the default hand's. Rows go to
 ``data/results/sensitivity.csv``; the experiment column names the run, e.g.
-``noise pad_stiffness x0.5``, and the ``factor`` column holds the multiplier.
+``noise lateral_friction x0.5``, and the ``factor`` column holds the multiplier.
 """
 
 from __future__ import annotations
@@ -21,9 +21,11 @@ from .runner import ResultsFile, TrialSpec
 from .stats import wilson
 from .tables import by_config
 
-#: The soft hand's three least-known parameters (``SoftHandParams`` fields), each chosen by a
-#: component-level criterion rather than a measurement of this hand.
-PARAMETERS = ("pad_stiffness", "lateral_friction", "post_friction")
+#: The soft hand's three least-known parameters that act under its solver (``SoftHandParams``
+#: fields; none measured on this hand): the fingers' and the post's friction on ABS, and the
+#: joints' damping ratio. The pad stiffness has no published value either, but the MLCP solver the
+#: hand steps with treats contacts as rigid, so it does not act (see ``SoftHandParams``).
+PARAMETERS = ("lateral_friction", "post_friction", "damping_ratio")
 #: Multipliers of each default: half and double, as the plausible range of an unmeasured value.
 FACTORS = (0.5, 2.0)
 CONFIGS = ("S", "SI")
