@@ -421,7 +421,10 @@ class SoftHandParams:
     solver_iterations: int = 200
     constraint_solver: str = "dantzig"  # "dantzig" (MLCP) or "pgs" (Bullet's default)
     rgba: tuple[float, float, float, float] = (0.62, 0.32, 0.86, 1.0)  # violet tinted silicone
-    palm_rgba: tuple[float, float, float, float] = (0.15, 0.15, 0.17, 1.0)
+    # The hub and post in the fingers' colour (printed or cast so): the colour classifier of
+    # Algorithm 2 then masks the whole hand, as the paper's masks its soft hand, and a dark post on
+    # the brick's top is not taken for the brick (it sits inside the in-hand window).
+    palm_rgba: tuple[float, float, float, float] = rgba
 
     @property
     def root_radius(self) -> float:

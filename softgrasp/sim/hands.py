@@ -281,6 +281,14 @@ class _Hand:
         self.client, self.body, self.params = client, body, p
         self.joints = _joints_named(client, body, "finger")
         self.finger_links = _links_named(client, body, "finger")
+        #: Every link of the hand a camera can see: the fingers, and the palm and post or the
+        #: gripper's body (what the in-hand finger mask should cover).
+        self.links = self.finger_links + [
+            j
+            for prefix in ("palm", "gripper")
+            for j in _links_named(client, body, prefix)
+            if j not in self.finger_links
+        ]
         surface = body_coefficients(
             PairFriction(p.lateral_friction, p.spinning_friction), BRICK_SURFACE
         )

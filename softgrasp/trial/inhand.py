@@ -101,8 +101,9 @@ def present(
 
 
 def finger_truth(world, frame: Frame) -> np.ndarray:
-    """The simulator's finger pixels (scoring only: perception never reads the segmentation)."""
-    return (frame.seg_body == world.arm.body) & np.isin(frame.seg_link, world.arm.hand.finger_links)
+    """The simulator's pixels of the hand (fingers, palm and post or the gripper's body; scoring
+    only: perception never reads the segmentation)."""
+    return (frame.seg_body == world.arm.body) & np.isin(frame.seg_link, world.arm.hand.links)
 
 
 # --- The stage of the trial ------------------------------------------------------------------
