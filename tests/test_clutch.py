@@ -73,8 +73,10 @@ def test_aligned_brick_seats_engages_and_lifts_the_other():
     assert lift > 0.045
 
 
-@pytest.mark.parametrize("offset", [(0.0015, 0.0), (0.0, 0.0015)])
+@pytest.mark.parametrize("offset", [(0.001, 0.0), (0.0, 0.001)])
 def test_a_compliant_holder_lets_a_slightly_misaligned_brick_slide_in(offset):
+    """1 mm off along either axis still seats (the studs' capture reaches 1.2-1.5 mm with the
+    bricks' rigid ABS torsion, ``BRICK.spinning_factor``; 2 mm rests on the studs)."""
     seat, engaged, lift = insert_and_lift(offset)
     assert engaged and lift > 0.045
 

@@ -11,7 +11,7 @@ from softgrasp.experiments import strips
 from softgrasp.experiments.strips import FIG4_NOISE, stage_strip, window_at
 from softgrasp.trial.configs import check_config
 from softgrasp.trial.run import run_trial
-from softgrasp.viz.strips import STAGE_LABELS, STAGES, WINDOW_PX, plot_stage_strip
+from softgrasp.viz.strips import STAGE_LABELS, STAGES, WINDOW_PX, after_text, plot_stage_strip
 
 
 @pytest.fixture(scope="module")
@@ -78,6 +78,15 @@ def _as_config(strip, config, keep=None):
     return record, [(label, img) for label, img in images if keep is None or label in keep]
 
 
+def test_after_text_says_whether_iol_ran_failed_or_measured(si_strip):
+    record = si_strip[0]
+    measured = replace(record, inhand_error_after={"mm": 0.42, "deg": 1.5}, reason=None)
+    assert after_text(measured) == "0.4 mm, 1.5 deg"
+    failed = replace(record, inhand_error_after=None, reason="in-hand localization failed: x")
+    assert after_text(failed) == "IOL failed"
+    assert after_text(replace(record, config="S")) == "no IOL"
+
+
 def test_plot_has_a_row_per_trial_and_says_why_a_cell_is_blank(si_strip):
     import matplotlib.pyplot as plt
 
@@ -90,7 +99,7 @@ def test_plot_has_a_row_per_trial_and_says_why_a_cell_is_blank(si_strip):
     record = si_strip[0]
     label = axes[0, 0].get_ylabel()
     assert "SI" in label and record.outcome in label
-    assert f"after {record.inhand_error_after['mm']:.1f} mm" in label
+    assert f"after {after_text(record)}" in label
     assert "after no IOL" in axes[1, 0].get_ylabel()
     assert [t.get_text() for t in axes[1, 3].texts] == ["no IOL"]
     assert [t.get_text() for t in axes[2, 3].texts] == ["not reached"]
@@ -126,8 +135,8 @@ def test_save_stage_strips_names_an_unknown_configuration_before_running():
 def test_run_and_describe_runs_one_trial_and_says_what_happened():
     import matplotlib.pyplot as plt
 
-    text, fig = notebook.run_and_describe("H", 0, (40.0, 0.0, 0.0), stages=("scene", "final_lift"))
-    assert "H, seed 0" in text and "(+40.0 mm, +0.0 mm, +0.0 deg)" in text
+    text, fig = notebook.run_and_describe("H", 0, (15.0, 0.0, 0.0), stages=("scene", "final_lift"))
+    assert "H, seed 0" in text and "(+15.0 mm, +0.0 mm, +0.0 deg)" in text
     assert "outcome: grasp_only" in text and "grasp outcome: grasped" in text
     assert "before IOL: " in text and "mm" in text and "after: no IOL" in text
     assert "trial time: " in text

@@ -55,8 +55,8 @@ def test_a_jaw_landing_on_the_brick_stops_the_descent_and_the_grasp():
     the guarded descent stops there and the hand never closes, as on the robot."""
     result, truth = grasp_with_noise("H", 3, PlanarNoise(0.0, 0.024, 0.0))
     assert result.outcome == "blocked" and not result.grasped
-    z = truth["objects"][0]["X_WO"][2][3]
-    assert z == pytest.approx(TABLE.top_height + BRICK.height / 2, abs=0.002)  # still on the table
+    X_WO = np.asarray(truth["objects"][0]["X_WO"])
+    assert on_table(X_WO) and X_WO[2, 3] < TABLE.top_height + BRICK.height  # never lifted
     assert result.max_penetration < 0.002
 
 

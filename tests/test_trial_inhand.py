@@ -40,7 +40,7 @@ def soft_grasp():
             "record": record,
             "X_EO_planned": g.X_EO_planned,
             "model": block.model,
-            "finger_links": list(world.arm.hand.finger_links),
+            "hand_links": list(world.arm.hand.links),
             "arm": world.arm.body,
         }
 
@@ -61,11 +61,11 @@ def test_in_hand_localization_beats_forward_kinematics_after_a_real_grasp(soft_g
     assert not np.allclose(rec.X_EO_est, soft_grasp["X_EO_planned"])
 
 
-def test_trained_soft_classifier_finds_the_fingers_of_the_real_hand(soft_grasp):
+def test_trained_soft_classifier_finds_the_simulated_hand(soft_grasp):
     rec = soft_grasp["record"]
     assert rec.finger_mask_iou > 0.9
     truth = (rec.frame.seg_body == soft_grasp["arm"]) & np.isin(
-        rec.frame.seg_link, soft_grasp["finger_links"]
+        rec.frame.seg_link, soft_grasp["hand_links"]
     )
     scores = mask_scores(load_hand_classifier("soft").predict(rec.frame.rgb), truth)
     assert scores.precision > 0.95 and scores.recall > 0.95, scores

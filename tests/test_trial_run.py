@@ -22,7 +22,10 @@ def test_aligned_insertion_assembles_and_lifts_both_blocks():
 
 
 def test_a_large_offset_without_in_hand_localization_fails_the_assembly():
-    r = run_trial("S", 0, "noise", (0.0, 15.0, 0.0))
+    """8 mm (half a stud pitch) along the brick's length: the closing fingers re-centre the brick
+    across its width, not along it, so the planned grasp is 8 mm off and the brick lands on the
+    studs (15 mm would seat it one stud over, which the paper's test counts as assembled)."""
+    r = run_trial("S", 0, "noise", (8.0, 0.0, 0.0))
     assert r.grasped and not r.assembled and r.outcome == "grasp_only"
     lower = np.asarray(r.final_X_WO[1])
     assert lower[2, 3] < 0.75 + 0.02  # the lower brick stayed on the table

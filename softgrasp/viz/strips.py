@@ -47,8 +47,13 @@ def uses_iol(record: TrialRecord) -> bool:
 
 
 def after_text(record: TrialRecord) -> str:
-    """The in-hand error after IOL, or "no IOL" for H and S."""
-    return error_text(record.inhand_error_after) if uses_iol(record) else "no IOL"
+    """The in-hand error after IOL, "IOL failed" when Algorithm 2 gave up (the robot went on with
+    the planned grasp), "no IOL" for H and S, "-" when the trial ended before it."""
+    if not uses_iol(record):
+        return "no IOL"
+    if record.inhand_error_after is None and record.reason and "in-hand" in record.reason:
+        return "IOL failed"
+    return error_text(record.inhand_error_after)
 
 
 def describe_row(record: TrialRecord) -> str:
