@@ -23,14 +23,13 @@ import argparse
 import json
 import statistics
 import time
-from dataclasses import replace
 
 import numpy as np
 
 from softgrasp.experiments.grasp_tolerance import grasp_with_noise
 from softgrasp.experiments.stats import wilson
 from softgrasp.geometry import PlanarNoise, rot_z, sample_planar_noise, se3
-from softgrasp.params import ARM, HARD_GRIPPER, TABLE
+from softgrasp.params import ARM, TABLE
 from softgrasp.paths import data_dir, figures_dir
 
 NOISE_SEED = 2016  # the draws shared by every configuration
@@ -142,22 +141,16 @@ def main() -> None:
         f"\ngrasps under the paper's noise (sigma_t 20 mm, sigma_r 20 deg), {args.draws} draws, scene seed "
         f"{NOISE_SCENE_SEED}"
     )
-    variants = [
-        ("H", None, "H"),
-        ("S", None, "S"),
-        ("H", replace(HARD_GRIPPER, open_span=0.064), "H, 64 mm opening"),
-    ]
+    # Both hands as they are: the jaws open 57.7 mm (Baxter's gripper in its slot for the brick),
+    # the soft hand 130 mm (the paper's Fig. 3c).
+    variants = [("H", None, "H"), ("S", None, "S")]
     for config, params, label in variants:
         outs, w = run_noise(config, draws, params)
         walls += w
         report[f"noise_{label}"] = outs
         rate = wilson(outs.count("grasped"), len(outs))
         counts = {o: outs.count(o) for o in sorted(set(outs))}
-        paper = (
-            PAPER[config]
-            if params is None
-            else "(variant: opening near the brick, not the paper's 13 cm)"
-        )
+        paper = PAPER[config]
         print(f"  {label:18s} {rate}  paper {paper}   {counts}")
 
     print("\none offset component at a time (scene seed 0): x, y in mm, theta in deg")
