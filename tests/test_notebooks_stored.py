@@ -1,5 +1,5 @@
 """The notebooks as committed read well without running: every cell that draws stores an image,
-no stored output is an error, a warning or a library banner, the controls of 02 and 05 have saved
+no stored output is an error, a warning or a library banner, the controls of 02 and 06 have saved
 widget state, and the metadata is what JupyterLab would write itself (so opening a notebook does
 not mark it modified). The outputs are those of ``make reproduce``'s full run."""
 
@@ -75,5 +75,5 @@ def test_stored_notebook_reads_well(path):
         ]
         for view in views:
             assert view["model_id"] in state, f"cell {i}: widget without saved state"
-    if path.stem.startswith(("02", "05")):
+    if path.stem.startswith(("02", "06")):
         assert state, "controls with saved widget state"

@@ -5,11 +5,11 @@ can save over them) beside a link to ``figures/``. Playwright drives Debian's Ch
 (``/usr/bin/chromium``, or ``$CHROMIUM``); without it the test skips and says how to install it.
 For each notebook it checks that no output is an error or a warning, that every cell that draws
 shows an image, that the browser saw no 404, that the notebook is not marked modified once its
-kernel is idle, and that the controls of 02 and 05 render as widgets. In notebook 02 it then runs
+kernel is idle, and that the controls of 02 and 06 render as widgets. In notebook 02 it then runs
 every cell (JupyterLab's "Run All Cells") and moves a slider of the interactive control with the
 keyboard: its output must redraw an image and show no error, as the widgets must keep working after
 *Run All* (quick mode, ``SOFTGRASP_QUICK=1``, in the server's environment). It then runs notebook
-05's trial panel on one quick trial by clicking its button. One screenshot per notebook goes to
+06's trial panel on one quick trial by clicking its button. One screenshot per notebook goes to
 ``build/browser/``, and one of 02 after the slider move. Run it with ``make test-browser`` (``pytest --browser tests/browser``).
 """
 
@@ -52,7 +52,7 @@ DRAWS = re.compile(
     r"\b(plt\.(subplots|figure|show)|save_figure|plot_\w+|frame_overview|fig5|\w+_figure|Image)\("
 )
 #: Cells whose output holds ipywidgets controls.
-WIDGET_NOTEBOOKS = {"02_pregrasp_localization", "05_noise_experiment"}
+WIDGET_NOTEBOOKS = {"02_pregrasp_localization", "06_noise_experiment"}
 SETTINGS = {
     "@jupyterlab/docmanager-extension/plugin.jupyterlab-settings": {"autosave": False},
     # Every cell in the page, so that every output can be checked.
@@ -218,7 +218,7 @@ def _check_notebook(context, lab, nb: Path) -> list[str]:
     page.screenshot(path=str(SHOTS / f"{nb.stem}.png"))
     if nb.stem == "02_pregrasp_localization":
         problems += _run_all_then_slide(page, cells, nb)
-    elif nb.stem == "05_noise_experiment":
+    elif nb.stem == "06_noise_experiment":
         problems += _run_trial_panel(page, cells, nb)
     page.close()
     return problems
@@ -298,7 +298,7 @@ def _run_trial_panel(page, cells, nb: Path) -> list[str]:
         cell.get_by_text("outcome:").first.wait_for(timeout=90_000)
         cell.locator(".jp-OutputArea-output img").first.wait_for(timeout=30_000)
     except Exception:
-        problems.append("05_noise_experiment: the trial panel showed no outcome and strip")
+        problems.append("06_noise_experiment: the trial panel showed no outcome and strip")
     cell.scroll_into_view_if_needed()
     page.screenshot(path=str(SHOTS / f"{nb.stem}_trial_panel.png"))
     return problems
