@@ -127,3 +127,10 @@ def test_present_pose_is_reachable_and_holds_the_block_on_the_optical_axis():
             inverse_kinematics(X_WE @ se3(rot_z(a)), ARM.ready, tool) is not None
             for a in (0, np.pi)
         )
+
+
+def test_every_grasp_outcome_has_a_colour_in_the_outcome_plots():
+    from softgrasp.trial.grasp import GRASP_OUTCOMES
+    from softgrasp.viz.grasp import OUTCOME_COLOURS
+
+    assert set(OUTCOME_COLOURS) == set(GRASP_OUTCOMES)

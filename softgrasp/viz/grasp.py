@@ -20,6 +20,7 @@ OUTCOME_COLOURS = {
     "missed": "white",
     "knocked_off": "#c0392b",
     "unreachable": "#888888",
+    "blocked": "#e67e22",
 }
 
 
