@@ -1,11 +1,20 @@
 import colorsys
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
+from softgrasp.experiments import hand_validation as hv
 from softgrasp.params import BLOCK_COLOURS, HARD_GRIPPER, SOFT_HAND, TABLE
 from softgrasp.sim.arm import Arm
-from softgrasp.sim.hands import configure_physics, free_fingertip, hand_class
+from softgrasp.sim.hands import (
+    HandParameterError,
+    configure_physics,
+    free_fingertip,
+    hand_class,
+    settle_check,
+    slot_for,
+)
 from softgrasp.sim.scene import connect
 
 
@@ -190,23 +199,14 @@ def test_unknown_hand_is_a_clear_error():
 
 # --- component measurements on a floating hand (benchmarks/bench_hands.py prints them all) ---
 
-import sys  # noqa: E402
-from dataclasses import replace  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-import bench_hands  # noqa: E402
-
-from softgrasp.sim.hands import HandParameterError, settle_check, slot_for  # noqa: E402
-
 
 def test_finger_tip_stiffness_is_somos_calibration_within_a_factor_of_1_5():
-    assert 6.1 / 1.5 < bench_hands.tip_stiffness(0) < 6.1 * 1.5
-    assert 29.0 / 1.5 < bench_hands.tip_stiffness(1) < 29.0 * 1.5
+    assert 6.1 / 1.5 < hv.tip_stiffness(0) < 6.1 * 1.5
+    assert 29.0 / 1.5 < hv.tip_stiffness(1) < 29.0 * 1.5
 
 
 def test_blocked_tip_force_at_100_kpa_is_somos_within_a_factor_of_1_5():
-    assert 0.75 / 1.5 < bench_hands.blocked_force(100.0) < 0.75 * 1.5
+    assert 0.75 / 1.5 < hv.blocked_force(100.0) < 0.75 * 1.5
 
 
 def test_slot_two_is_the_one_that_fits_the_brick():
@@ -217,18 +217,18 @@ def test_slot_two_is_the_one_that_fits_the_brick():
 
 
 def test_jaws_hold_the_brick_without_creep_under_a_5_n_press_10_mm_off_centre():
-    rig = bench_hands.hard_grasp_rig()
+    rig = hv.hard_grasp_rig()
     try:
         assert rig.hand.opening() == pytest.approx(0.0317, abs=5e-4)
-        assert bench_hands.press_tilt(rig) < 0.1  # degrees
+        assert hv.press_tilt(rig) < 0.1  # degrees
         # The torque that turns it is at least the contact-patch model's 2 mu N r_mean.
         patch = (
             2
             * HARD_GRIPPER.lateral_friction
             * HARD_GRIPPER.max_force
-            * bench_hands.rect_mean_radius(0.016, 0.0112)
+            * hv.rect_mean_radius(0.016, 0.0112)
         )
-        assert bench_hands.onset(rig, "torque", 0, rate=0.2, limit=1.0) > patch
+        assert hv.onset(rig, "torque", 0, rate=0.2, limit=1.0) > patch
     finally:
         rig.close()
 
