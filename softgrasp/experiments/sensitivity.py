@@ -14,6 +14,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..params import SOFT_HAND
+from ..paths import results_dir
 from ..trial.record import TrialRecord
 from ..trial.run import run_trial
 from .assembly import SCENARIO, complete_specs, noise_specs, run_experiment_specs
@@ -78,8 +79,7 @@ def run_variant(spec: TrialSpec) -> TrialRecord:
 
 
 def results_file(path: Path | None = None) -> ResultsFile:
-    from ..paths import results_dir
-
+    """``data/results/sensitivity.csv`` (or ``path``) with the study's ``factor`` column."""
     return ResultsFile(results_dir() / "sensitivity.csv" if path is None else path, COLUMNS)
 
 

@@ -207,12 +207,10 @@ def execute_grasp(
         # hand's axis; then the post is seated on the studs again, guarded: the third contact.
         X_stop = arm.end_effector_pose()
         world.guarded_line(se3(None, (0.0, 0.0, p.post_retract)) @ X_stop, p.guard_speed, None)
-        arm.hand.close()
-        depth = max(depth, _wait_watching(world, block, p.close_time))
+    arm.hand.close()
+    depth = max(depth, _wait_watching(world, block, p.close_time))
+    if soft:
         world.guarded_line(X_seat, p.reseat_speed)
-    else:
-        arm.hand.close()
-        depth = max(depth, _wait_watching(world, block, p.close_time))
     lap("close")
     # The guarded moves ended where contact stopped them: the lift starts from there.
     lift = arm.plan_line(plan.lift_to, arm.measured_q(), step=0.02)
