@@ -30,6 +30,7 @@ from softgrasp.experiments.hand_validation import (
     blocked_force,
     draws,
     free_bending,
+    grasp_spread,
     hard_grasp_rig,
     noise_trials,
     onset,
@@ -213,6 +214,13 @@ def report_noise(kind, rows_, row, hand_params=None):
                 f"  {kind}: in-hand pose after closing, {name:8s} median {np.median(v):8.3f} "
                 f"sd {v.std():7.3f}  5-95 % [{np.percentile(v, 5):8.3f}, {np.percentile(v, 95):8.3f}]"
             )
+    hp = hand_params or (SOFT_HAND if kind == "soft" else HARD_GRIPPER)
+    if g:
+        t, r = grasp_spread(rows_)
+        print(
+            f"  {kind}: grasp spread (RMS against the plan, O's x y z) {np.round(t, 1)} mm, "
+            f"{np.round(r, 1)} deg; params: {hp.grasp_spread_t_mm} mm, {hp.grasp_spread_r_deg} deg"
+        )
     d = np.array([r[2] for r in rows_ if r[2] is not None])
     if len(d):
         row(f"{kind}: carry drift median (mm)", np.median(d[:, 0]), "<= 0.5 mm", "mm")
@@ -226,7 +234,6 @@ def report_noise(kind, rows_, row, hand_params=None):
             "<= 2 deg",
             "deg",
         )
-    hp = hand_params or (SOFT_HAND if kind == "soft" else HARD_GRIPPER)
     setting = f"{hp.time_step * 1e3:.2f} ms, {hp.solver_iterations} it., {hp.constraint_solver}"
     for ph, what in (("free", "free-space motion"), ("hold", "closing, holding, carrying")):
         cpu = sum(r[3][ph][0] for r in rows_)

@@ -131,3 +131,25 @@ def test_wait_until_still_ends_at_rest_and_waits_for_a_moving_body():
         fall = world.wait_until_still(1.0, bodies=[brick])
         assert fall > GRASP.rest_window + 0.05  # 5 cm of fall take 0.1 s, then it bounces and rests
         assert world.wait_until_still(0.05, bodies=[brick]) <= 0.05 + world.dt  # the cap holds
+
+
+def test_fk_covariance_matches_sampled_encoder_offsets():
+    from scipy.spatial.transform import Rotation
+
+    from softgrasp.sim.arm import fk_covariance, forward_kinematics
+
+    q = np.radians([10.0, -30.0, 5.0, 60.0, -10.0, 40.0, 20.0])
+    X_WE = forward_kinematics(q, SOFT_HAND.length)
+    point = X_WE[:3, 3] + X_WE[:3, :3] @ np.array([0.0, 0.0, 0.02])  # a held brick below E
+    C = fk_covariance(q, point, SOFT_HAND.length)
+    rng = np.random.default_rng(0)
+    sd = np.radians(ARM.joint_offset_sigma_deg)
+    errs = []
+    for dq in rng.normal(0.0, sd, size=(2000, 7)):
+        X = forward_kinematics(q + dq, SOFT_HAND.length)
+        D = X @ np.linalg.inv(X_WE)  # the world-frame error of the carried frame
+        moved = X[:3, :3] @ (X_WE[:3, :3].T @ (point - X_WE[:3, 3])) + X[:3, 3]
+        errs.append(np.r_[Rotation.from_matrix(D[:3, :3]).as_rotvec(), moved - point])
+    sampled = np.cov(np.array(errs).T)
+    assert np.sqrt(np.diag(C)) == pytest.approx(np.sqrt(np.diag(sampled)), rel=0.08)
+    assert np.sqrt(np.diag(C))[3:].max() > 5e-4  # millimetres at the brick, as the offsets give

@@ -74,3 +74,55 @@ def test_failures_are_flagged_with_a_reason(held):
     assert not res.ok and "behind" in res.reason
     with pytest.raises(ValueError, match="does not match the image"):
         localize_in_hand(frame, model, np.eye(4), held["X_WO"], np.zeros((3, 3), bool))
+
+
+def _side_view(X_WO):
+    """World points of one long side face of the brick at X_WO, away from its edges: one plane,
+    which settles the offset along its normal (O's y) and the turn about z, but says nothing of
+    x, z or the turn about y."""
+    from softgrasp.models import brick_model
+    from softgrasp.perception.icp import prepare
+
+    surface = prepare(brick_model())
+    side = surface.normals[:, 1] > 0.99
+    lo, hi = surface.points[:, [0, 2]].min(0) + 0.008, surface.points[:, [0, 2]].max(0) - 0.008
+    xz = surface.points[:, [0, 2]]
+    pts_O = surface.points[side & np.all((xz > lo) & (xz < hi), axis=1)]
+    assert len(pts_O) > 50
+    return surface, pts_O @ X_WO[:3, :3].T + X_WO[:3, 3]
+
+
+def test_grasp_prior_settles_what_the_view_cannot_and_the_data_the_rest():
+    from scipy.spatial.transform import Rotation
+
+    from softgrasp.perception.inhand import GraspPrior, batched_icp
+
+    X_true = se3(rot_z(0.4), (0.6, 0.1, 0.05))
+    surface, pts = _side_view(X_true)
+    # Start 3 mm off along the brick, 2 mm off the face and 2 deg turned about y.
+    turn_y = Rotation.from_euler("y", 2.0, degrees=True).as_matrix()
+    start = X_true @ se3(turn_y, (0.003, 0.002, 0.0))
+    schedule = (0.006,) * 10
+    alone, _ = batched_icp(pts, surface, start[None], schedule)
+    d = np.linalg.inv(X_true) @ alone[0]
+    assert abs(d[0, 3] - 0.003) < 3e-4, d  # the data alone leave x where it started ...
+    assert abs(d[1, 3]) < 2e-4, d  # ... and settle the face's offset
+    assert pose_error(alone[0], X_true).deg > 1.5  # the turn about the face's normal stays
+    # A prior centred on the truth (1 mm, 1 deg) but 2 mm off the face (its y is broad: 20 mm).
+    prior_mean = X_true @ se3(None, (0.0, 0.002, 0.0))
+    prior = GraspPrior((1.0, 20.0, 1.0), (1.0, 1.0, 1.0))
+    scales = prior.scales(prior_mean[:3, :3])
+    X, _ = batched_icp(pts, surface, start[None], schedule, prior=(prior_mean, scales))
+    d = np.linalg.inv(X_true) @ X[0]
+    assert np.hypot(d[0, 3], d[2, 3]) < 2e-4, d  # x, z: the prior's
+    assert abs(d[1, 3]) < 2e-4, d  # the face's offset: the data's, not the prior's 2 mm
+    assert pose_error(X[0], X_true).deg < 0.1
+
+
+def test_grasp_prior_rejects_bad_spreads():
+    from softgrasp.perception.inhand import GraspPrior
+
+    with pytest.raises(ValueError, match="sigma_t_mm"):
+        GraspPrior((1.0, 0.0, 1.0), (1.0, 1.0, 1.0))
+    with pytest.raises(ValueError, match="sigma_r_deg"):
+        GraspPrior((1.0, 1.0, 1.0), (1.0, 1.0))

@@ -187,7 +187,8 @@ def soft_grasp_rig(offset=(0.0, 0.0, 0.0)):
 def noise_trials(kind: str, offsets, verbose: bool = False, hand_params=None):
     """Per draw: (grasped, in-hand pose after closing relative to the centred brick's
     [dx, dy, dz mm, yaw, tilt deg], carry drift (mm, deg) or None, {phase: (CPU s, simulated s)},
-    (hand-brick contact points, of them on the post) while held)."""
+    (hand-brick contact points, of them on the post) while held, that in-hand pose as a 4x4 matrix
+    in the centred brick's frame O). The hand grasps where the centred brick would be: the plan."""
     out = []
     for i, off in enumerate(offsets):
         rig = Rig(kind, brick_xy_yaw=off, hand_params=hand_params)
@@ -213,7 +214,7 @@ def noise_trials(kind: str, offsets, verbose: bool = False, hand_params=None):
             carry(rig)
             drift = pose_change(X0, rig.X_EO()) if held(rig) else None
         costs = {ph: rig.cost(ph) for ph in ("free", "hold")}
-        out.append((ok and drift is not None, pose, drift, costs, n_contacts))
+        out.append((ok and drift is not None, pose, drift, costs, n_contacts, X))
         rig.close()
         if verbose:
             d = "dropped" if drift is None else f"drift {drift[0]:.3f} mm {drift[1]:.3f} deg"
@@ -225,6 +226,19 @@ def noise_trials(kind: str, offsets, verbose: bool = False, hand_params=None):
                 flush=True,
             )
     return out
+
+
+def grasp_spread(rows) -> tuple[np.ndarray, np.ndarray]:
+    """RMS per axis of the in-hand pose after closing against the plan, over the grasped and
+    carried draws of ``noise_trials``: (translation mm along O's x, y, z; rotation deg, the rotation
+    vector's components about them). The hands' ``grasp_spread_t_mm`` and ``grasp_spread_r_deg``
+    are its values on 50 draws of the paper's noise (``draws(50)``)."""
+    X = [r[5] for r in rows if r[0]]
+    if not X:
+        raise ValueError("no draw was grasped and carried: the grasp spread is undefined")
+    t = np.array([x[:3, 3] for x in X]) * 1e3
+    r = np.degrees(Rotation.from_matrix(np.array([x[:3, :3] for x in X])).as_rotvec())
+    return np.sqrt((t**2).mean(0)), np.sqrt((r**2).mean(0))
 
 
 def two_views(rig, target, distance: float = 0.16, size: int = 320) -> list[np.ndarray]:

@@ -4,12 +4,17 @@ Detect the hand region in the RGB image, dilate it, erase it from the depth imag
 initial object pose from forward kinematics and the planned grasp (X_WO = X_WE @ X_EO),
 and refine it with the pre-grasp ICP on the remaining depth near the object. Poses are in
 the world frame W (the camera's pose X_WC comes from the estimated calibration), metres.
+
+Beyond the paper, the refinement can weigh the planned grasp as a prior (``GraspPrior``): the hand
+that holds the object constrains its pose, the view of a held object (mostly hidden by the hand)
+constrains some directions poorly, and a maximum a posteriori ICP lets each source settle what it
+knows best.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
 import cv2
@@ -29,6 +34,57 @@ from .icp import (
     prepare,
     subsample,
 )
+
+
+@dataclass(frozen=True)
+class GraspPrior:
+    """How far the held object's true pose may be from the planned grasp: scales per axis of the
+    planned object frame O, translation in mm along (x, y, z) and rotation in degrees about (x, y, z).
+    A hand's values are the RMS of its measured spread (``params``: ``grasp_spread_*``).
+
+    The prior is a Cauchy (Lorentzian) density per axis, not a Gaussian: a grasp leaves the object
+    near the plan in most draws but far off in a few (a brick turned 10 deg in the jaws by a corner
+    grasp), so the prior pulls hard near the plan and lets clear evidence in the view win far
+    from it."""
+
+    sigma_t_mm: tuple[float, float, float]
+    sigma_r_deg: tuple[float, float, float]
+
+    def __post_init__(self):
+        for name in ("sigma_t_mm", "sigma_r_deg"):
+            v = np.asarray(getattr(self, name), dtype=float)
+            if v.shape != (3,) or not np.all(np.isfinite(v)) or np.any(v <= 0):
+                raise ValueError(f"GraspPrior.{name} must be three positive numbers, got {v}")
+
+    def scales(self, R_WO: np.ndarray, extra_covariance: np.ndarray | None = None) -> np.ndarray:
+        """(6,) scales [rotation (rad) about, translation (m) along O's x, y, z] for a plan of
+        orientation R_WO. ``extra_covariance`` (6, 6, world frame, [rotation, translation]) is an
+        independent error of the plan, the forward kinematics' (``sim.arm.fk_covariance``): its
+        variance along each of O's axes adds to the square of that axis's scale."""
+        s2 = np.r_[np.radians(self.sigma_r_deg), np.asarray(self.sigma_t_mm, dtype=float) * 1e-3]
+        s2 = s2**2
+        if extra_covariance is not None:
+            G = _blocks(R_WO)
+            s2 = s2 + np.diag(G.T @ np.asarray(extra_covariance, dtype=float) @ G)
+        return np.sqrt(s2)
+
+
+def _blocks(R: np.ndarray) -> np.ndarray:
+    """(6, 6) block diagonal of R twice: maps [rotation, translation] from a frame to the world."""
+    G = np.zeros((6, 6))
+    G[:3, :3] = G[3:, 3:] = R
+    return G
+
+
+def prior_information(e_W: np.ndarray, X0: np.ndarray, scales: np.ndarray, residual_scale: float):
+    """(K, 6, 6) world-frame information of the Cauchy prior at deviations e_W (K, 6) [rotation
+    vector, translation] from the plan X0, per-axis ``scales`` in X0's frame (``GraspPrior.scales``):
+    the iteratively reweighted least squares weight 1 / (1 + (e / s)^2) / s^2 per axis, times
+    residual_scale^2 (m^2), the spread an ICP cost of squared point residuals in metres assumes."""
+    G = _blocks(X0[:3, :3])
+    e_O = e_W @ G  # the deviations along X0's axes
+    w = residual_scale**2 / (scales**2 * (1.0 + (e_O / scales) ** 2))
+    return np.einsum("ij,kj,lj->kil", G, w, G)
 
 
 @dataclass(frozen=True)
@@ -58,8 +114,16 @@ class InHandParams:
     rank_points: int = 600  # points of the likelihood that ranks the hypotheses before the polish
     icp: IcpParams = IcpParams(prune_after=3)
     # The fixed kernels it was tuned with: the hand's close, mostly occluded view of the object is
-    # a different regime from the table's, and its stage results are kept as they were.
-    likelihood: LikelihoodParams = FIXED_KERNELS
+    # a different regime from the table's. The hand hides most of the held object, so the coverage
+    # divides by no less than 5 % of the camera-facing samples, not the table's 25 %: measured on 84
+    # held bricks of the soft hand in the insertion posture, the true pose then scores at least 0.5
+    # in 99 % of the frames (at 25 %, in 67 %), while a pose slid 5 mm along the brick still fails
+    # in 98 %.
+    likelihood: LikelihoodParams = replace(FIXED_KERNELS, min_known=0.05)
+    # The planned grasp as a prior of the refinement (maximum a posteriori ICP), None: the data alone,
+    # as the paper's Algorithm 2. Its weight is in units of the ICP's Cauchy scale squared, the
+    # residual spread the data term assumes.
+    prior: GraspPrior | None = None
 
 
 @dataclass
@@ -118,11 +182,16 @@ def batched_icp(
     cauchy: float = 0.003,
     prune_after: int | None = None,
     keep: int = 3,
+    prior: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """6-DoF point-to-plane ICP of K poses X_RO (K, 4, 4) at once on points (N, 3) in R, through the
     surface grid's tangent planes (as ``icp.table_icp``, without the table): (K', 4, 4) converged poses
     and their inlier scores (sum of the ICP weights of the last iteration). After ``prune_after``
-    iterations only the ``keep`` best-scoring poses go on (K' <= keep)."""
+    iterations only the ``keep`` best-scoring poses go on (K' <= keep).
+
+    ``prior`` (X_RO0, per-axis scales (6,) in X_RO0's frame, as ``GraspPrior.scales``) adds the
+    Cauchy prior's cost of the pose's deviation from X_RO0 (``prior_information``, in the units of
+    ``cauchy``): the maximum a posteriori pose."""
     X = np.array(X_RO, dtype=float, copy=True)
     P = np.asarray(points_R, dtype=float)[None]  # (1, N, 3)
     planes = surface.planes
@@ -142,7 +211,16 @@ def batched_icp(
         J = np.concatenate([_cross(a, n_R), n_R], -1)  # (K, N, 6): rotation, translation
         Jw = J * w[..., None]
         A = Jw.transpose(0, 2, 1) @ J + (1e-9 * (w.sum(1) + 1))[:, None, None] * np.eye(6)
-        delta = np.linalg.solve(A, (Jw.transpose(0, 2, 1) @ r[..., None]))[..., 0]
+        b = (Jw.transpose(0, 2, 1) @ r[..., None])[..., 0]
+        if prior is not None:
+            X0, scales = prior
+            e = np.concatenate(
+                [Rotation.from_matrix(R @ X0[:3, :3].T).as_rotvec(), t - X0[:3, 3]], -1
+            )
+            info = prior_information(e, X0, scales, cauchy)
+            A = A + info
+            b = b - (info @ e[..., None])[..., 0]
+        delta = np.linalg.solve(A, b[..., None])[..., 0]
         dR = Rotation.from_rotvec(delta[:, :3]).as_matrix()
         X[:, :3, :3] = dR @ R
         X[:, :3, 3] = t + delta[:, 3:]
@@ -184,17 +262,25 @@ def refine_in_hand(
     X_WO_init: np.ndarray,
     view: DepthView,
     params: InHandParams = InHandParams(),
+    prior_covariance: np.ndarray | None = None,
 ) -> tuple[np.ndarray, float]:
     """ICP of the held object on world points (N, 3) from the initial pose X_WO_init: (X_WO, likelihood).
 
     Starts around the initial pose (``in_hand_starts``) are refined at once in 6-DoF on a subsample
     (``icp.max_points``; the ``icp.keep`` best by ICP score go on after ``icp.prune_after`` iterations),
     ranked by likelihood on ``rank_points`` points, the ``polish_top`` best polished on ``max_points``
-    points with the narrow schedule, and the pose of highest likelihood wins.
+    points with the narrow schedule, and the pose of highest likelihood wins. With ``params.prior``
+    every ICP is pulled toward X_WO_init by it (``batched_icp``'s prior), its covariance widened by
+    ``prior_covariance`` (see ``GraspPrior.scales``).
     """
     p = params
     pts = np.asarray(points_W, dtype=float)
     starts = in_hand_starts(X_WO_init, p)
+    prior = (
+        None
+        if p.prior is None
+        else (X_WO_init, p.prior.scales(X_WO_init[:3, :3], prior_covariance))
+    )
     X, _ = batched_icp(
         subsample(pts, p.icp.max_points),
         surface,
@@ -203,11 +289,12 @@ def refine_in_hand(
         p.icp.cauchy,
         p.icp.prune_after,
         p.icp.keep,
+        prior,
     )
     l, _, _ = likelihood(subsample(pts, p.rank_points), surface, X, view, p.likelihood)
     top = np.argsort(-l)[: p.polish_top]
     pts_full = subsample(pts, p.max_points)
-    X2, _ = batched_icp(pts_full, surface, X[top], p.icp.full_schedule, p.icp.cauchy)
+    X2, _ = batched_icp(pts_full, surface, X[top], p.icp.full_schedule, p.icp.cauchy, prior=prior)
     l2, _, _ = likelihood(pts_full, surface, X2, view, p.likelihood)
     k = int(np.argmax(l2))
     return X2[k], float(l2[k])
@@ -221,12 +308,14 @@ def localize_in_hand(
     hand: HandClassifier | np.ndarray | None,
     X_WC: np.ndarray | None = None,
     params: InHandParams = InHandParams(),
+    fk_covariance: np.ndarray | None = None,
 ) -> InHandResult:
     """Algorithm 2 on one RGB-D frame.
 
     ``X_WE`` is the end effector's pose from forward kinematics, ``X_EO`` the planned grasp
     (object in the end effector), ``hand`` a trained classifier, a boolean mask (an oracle or an
-    ablation) or None (no masking). ``X_WC`` overrides the frame's camera pose.
+    ablation) or None (no masking). ``X_WC`` overrides the frame's camera pose. ``fk_covariance``
+    (6, 6; ``sim.arm.fk_covariance`` at the object) widens ``params.prior`` by the kinematics' error.
     """
     t0 = time.perf_counter()
     X_WC = frame.X_WC if X_WC is None else X_WC
@@ -293,7 +382,12 @@ def localize_in_hand(
     t2 = time.perf_counter()
     timings["erase"] = (t2 - t1) * 1e3
     X_WO, like = refine_in_hand(
-        transform_points(X_WC, pts_C), surface, X_WO_init, DepthView(erased, K, X_WC), params
+        transform_points(X_WC, pts_C),
+        surface,
+        X_WO_init,
+        DepthView(erased, K, X_WC),
+        params,
+        fk_covariance,
     )
     timings["icp"] = (time.perf_counter() - t2) * 1e3
     moved = float(np.linalg.norm(X_WO[:3, 3] - X_WO_init[:3, 3]))

@@ -101,6 +101,17 @@ def jacobian(q, tool_length: float = 0.0, p: ArmParams = ARM) -> tuple[np.ndarra
     return J, X_WE
 
 
+def fk_covariance(q, point_W, tool_length: float = 0.0, p: ArmParams = ARM) -> np.ndarray:
+    """(6, 6) covariance of the forward kinematics' error at joint angles q for a body E carries,
+    at ``point_W`` (m): world frame, [rotation (rad), translation (m) of that point], from encoder
+    offsets N(0, ``p.joint_offset_sigma_deg``^2) on every joint (J Sigma_q J^T)."""
+    J, X_WE = jacobian(q, tool_length, p)
+    lever = np.asarray(point_W, dtype=float) - X_WE[:3, 3]
+    J_point = J[:3] - np.cross(lever, J[3:].T).T  # v_point = v_E + w x lever
+    A = np.vstack([J[3:], J_point])
+    return np.radians(p.joint_offset_sigma_deg) ** 2 * A @ A.T
+
+
 def inverse_kinematics(
     X_WE: np.ndarray,
     q_seed,
@@ -337,6 +348,10 @@ class Arm:
     def end_effector_pose(self) -> np.ndarray:
         """X_WE the robot believes: forward kinematics of the measured joint angles."""
         return forward_kinematics(self.measured_q(), self.tool_length, self.params)
+
+    def fk_covariance(self, point_W) -> np.ndarray:
+        """``fk_covariance`` at the measured joints for a held body at ``point_W``."""
+        return fk_covariance(self.measured_q(), point_W, self.tool_length, self.params)
 
     def true_tool_pose(self) -> np.ndarray:
         """X_WE in the simulator (ground truth, for scoring only)."""

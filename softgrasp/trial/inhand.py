@@ -20,8 +20,8 @@ from ..io import Frame
 from ..params import ARM, LIGHT, LightParams
 from ..paths import repo_root
 from ..perception.hand_classifier import HandClassifier, mask_scores
-from ..perception.inhand import InHandParams, InHandResult, localize_in_hand
-from ..sim.hands import hand_class
+from ..perception.inhand import GraspPrior, InHandParams, InHandResult, localize_in_hand
+from ..sim.hands import hand_class, hand_parameters
 
 #: Hand speed (m/s) of the move from the lift to the present pose, and the time (s) held still
 #: there before the frame is taken (the fingers and the block come to rest).
@@ -50,6 +50,14 @@ def load_hand_classifier(hand_kind: str) -> HandClassifier:
     if key not in _CLASSIFIERS:
         _CLASSIFIERS[key] = HandClassifier.load(path)
     return _CLASSIFIERS[key]
+
+
+def in_hand_params(hand_kind: str) -> InHandParams:
+    """Algorithm 2's settings on hand ``hand_kind``: the planned grasp is its prior, as far as the
+    hand's measured grasp spread (``grasp_spread_t_mm``, ``grasp_spread_r_deg`` of its default
+    parameters: what the robot knows of its hand) trusts it."""
+    h = hand_parameters(hand_kind)
+    return InHandParams(prior=GraspPrior(h.grasp_spread_t_mm, h.grasp_spread_r_deg))
 
 
 # --- Presenting the held block to the sensor ------------------------------------------------
@@ -137,6 +145,12 @@ class InHandRecord:
     error_refined: PoseError | None = None
     #: The block's true pose in the true tool frame at the frame (the start of ``carry_drift``).
     X_EO_true: np.ndarray | None = None
+    #: The planned grasp Algorithm 2 started from (its prior, with ``in_hand_params``).
+    X_EO_planned: np.ndarray | None = None
+    #: The estimated camera pose it used.
+    X_WC: np.ndarray | None = None
+    #: The kinematics' error covariance its prior was widened by.
+    fk_covariance: np.ndarray | None = None
 
     @property
     def ok(self) -> bool:
@@ -153,6 +167,9 @@ class Presented:
     finger_truth: np.ndarray
     move_ms: float
     X_EO_true: np.ndarray | None = None  # the block in the true tool frame (scoring only)
+    hand_kind: str | None = None  # the hand holding it ("soft" | "hard")
+    #: The forward kinematics' error covariance at the block (``Arm.fk_covariance``; the robot's).
+    fk_covariance: np.ndarray | None = None
 
 
 def present_and_render(
@@ -173,13 +190,16 @@ def present_and_render(
     frame = world.render(noise="kinect", rng=rng, light=light)
     X_WO_true = world.X_WO(block)
     X_EO_true = invert(world.arm.true_tool_pose()) @ X_WO_true
+    X_WE_fk = world.arm.end_effector_pose()
     return Presented(
         frame,
-        world.arm.end_effector_pose(),
+        X_WE_fk,
         X_WO_true,
         finger_truth(world, frame),
         move_ms,
         X_EO_true,
+        world.hand_kind,
+        world.arm.fk_covariance((X_WE_fk @ X_EO_planned)[:3, 3]),
     )
 
 
@@ -190,13 +210,25 @@ def score_in_hand(
     hand: HandClassifier | np.ndarray | None,
     X_WC: np.ndarray,
     classifier_mask: np.ndarray | None = None,
-    params: InHandParams = InHandParams(),
+    params: InHandParams | None = None,
 ) -> InHandRecord:
     """Algorithm 2 on a presented frame with ``hand`` (classifier, boolean mask or None), scored;
-    ``classifier_mask`` (the undilated full-frame classifier mask) is what the IoU scores."""
+    ``classifier_mask`` (the undilated full-frame classifier mask) is what the IoU scores.
+    ``params`` None: the presenting hand's (``in_hand_params``; without a known hand, no prior)."""
     p = presented
+    if params is None:
+        params = InHandParams() if p.hand_kind is None else in_hand_params(p.hand_kind)
     sym = model.symmetries
-    res = localize_in_hand(p.frame, model, p.X_WE_fk, X_EO_planned, hand, X_WC=X_WC, params=params)
+    res = localize_in_hand(
+        p.frame,
+        model,
+        p.X_WE_fk,
+        X_EO_planned,
+        hand,
+        X_WC=X_WC,
+        params=params,
+        fk_covariance=p.fk_covariance,
+    )
     before = pose_error(p.X_WE_fk @ X_EO_planned, p.X_WO_true, sym)
     if classifier_mask is None and isinstance(hand, HandClassifier):
         classifier_mask = hand.predict(p.frame.rgb)
@@ -225,6 +257,9 @@ def score_in_hand(
         res,
         refined,
         p.X_EO_true,
+        np.array(X_EO_planned, dtype=float),
+        np.asarray(X_WC, dtype=float),
+        p.fk_covariance,
     )
 
 

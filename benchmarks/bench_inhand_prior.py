@@ -1,0 +1,58 @@
+"""Algorithm 2 in the insertion posture, with and without the grasp prior, on held-out trials.
+
+    .venv/bin/python benchmarks/bench_inhand_prior.py [--trials 50] [--configs SI HI]
+
+For each configuration (SI: the soft hand, HI: the jaws) and scenario, ``--trials`` trials run up to
+their in-hand frame (complete: scene seeds 200 on, which no table uses; noise: the paper's noise
+drawn from seed 77, not Table 1's series), and every variant of Algorithm 2 re-localizes the same
+frames (``softgrasp.experiments.inhand_prior``). Prints per variant: how many estimates Algorithm 2
+accepts, the error of the pose the trial would insert with (the estimate, else the planned grasp),
+and how many lie within the clutch's capture (1.2 mm and 3 deg), against the named baseline, the
+variant without the prior and with the table's coverage gate (Algorithm 2 as built before); then
+the gate's rates: the true pose's pass rate and the rejection of poses slid 5 mm along the brick.
+Single-threaded; about 3 s per trial to collect its frame.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core (before numpy is imported)
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse
+from dataclasses import replace
+
+from softgrasp.experiments.inhand_prior import gate_rates, held_frames, relocalize, variants
+from softgrasp.trial.configs import check_config
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--trials", type=int, default=50, help="trials per configuration and scenario")
+    ap.add_argument("--configs", nargs="+", default=["SI", "HI"], help="HI and/or SI")
+    args = ap.parse_args()
+    if args.trials < 1:
+        ap.error(f"--trials must be at least 1, got {args.trials}")
+    for config in args.configs:
+        hand, _ = check_config(config)
+        for scenario in ("complete", "noise"):
+            records = held_frames(config, scenario, args.trials)
+            print(f"{config}, {scenario} scenario: {len(records)} in-hand frames")
+            results = {name: relocalize(records, p, hand) for name, p in variants(hand).items()}
+            base = next(iter(results.values()))
+            for name, r in results.items():
+                ratio = r.captured / max(base.captured, 1)
+                print(f"  {name:32s} {r.line()}  ({ratio:.2f}x the baseline's captured)")
+            default = variants(hand)["prior, gate 5 % (default)"]
+            for share in (0.25, 0.05):
+                p = replace(default, likelihood=replace(default.likelihood, min_known=share))
+                passed, rejected = gate_rates(records, p, hand)
+                print(
+                    f"  gate {share * 100:2.0f} %: the true pose passes in {passed:.0%}, "
+                    f"a pose slid 5 mm along the brick fails in {rejected:.0%}"
+                )
+
+
+if __name__ == "__main__":
+    main()
