@@ -89,12 +89,14 @@ def test_carry_drift_is_the_true_in_hand_motion_from_the_grasp_to_first_contact(
     seen = {}
 
     def watch(stage, world):
-        block = min(world.blocks, key=lambda b: -world.X_WO(b)[1, 3])  # the picked (left) block
+        if stage == "hold":  # the picked block is the left one (larger y) until it is carried
+            seen["block"] = max(world.blocks, key=lambda b: world.X_WO(b)[1, 3])
         if stage in ("hold", "contact"):
-            seen[stage] = np.linalg.inv(world.arm.true_tool_pose()) @ world.X_WO(block)
+            X_WO = world.X_WO(seen["block"])
+            seen[stage] = np.linalg.inv(world.arm.true_tool_pose()) @ X_WO
 
     r = run_trial("H", 0, "noise", None, on_stage=watch)
-    assert r.grasped and set(seen) == {"hold", "contact"}
+    assert r.grasped and set(seen) == {"block", "hold", "contact"}
     want = pose_error(seen["contact"], seen["hold"])
     assert r.carry_drift["mm"] == pytest.approx(want.mm, abs=1e-3)
     assert r.carry_drift["mm"] < 5.0 and r.carry_drift["deg"] < 5.0  # the jaws hold the brick
