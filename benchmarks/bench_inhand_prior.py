@@ -1,6 +1,6 @@
 """Algorithm 2 in the insertion posture, with and without the grasp prior, on held-out trials.
 
-    .venv/bin/python benchmarks/bench_inhand_prior.py [--trials 50] [--configs SI HI]
+    .venv/bin/python benchmarks/bench_inhand_prior.py [--trials 50] [--configs SI HI] [--out FILE]
 
 For each configuration (SI: the soft hand, HI: the jaws) and scenario, ``--trials`` trials run up to
 their in-hand frame (complete: scene seeds 200 on, which no table uses; noise: the paper's noise
@@ -10,7 +10,8 @@ accepts, the error of the pose the trial would insert with (the estimate, else t
 and how many lie within the clutch's capture (1.2 mm and 3 deg), against the named baseline, the
 variant without the prior and with the table's coverage gate (Algorithm 2 as built before); then
 the gate's rates: the true pose's pass rate and the rejection of poses slid 5 mm along the brick.
-Single-threaded; about 3 s per trial to collect its frame.
+Single-threaded; about 3 s per trial to collect its frame. ``--out`` (default
+``data/bench_inhand_prior.json``; ``-`` for none) stores the figures, which notebook 04 shows.
 """
 
 from __future__ import annotations
@@ -21,9 +22,12 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core (before numpy is impor
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
+import json
 from dataclasses import replace
 
+from softgrasp import __version__
 from softgrasp.experiments.inhand_prior import gate_rates, held_frames, relocalize, variants
+from softgrasp.paths import repo_root
 from softgrasp.trial.configs import check_config
 
 
@@ -31,9 +35,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=50, help="trials per configuration and scenario")
     ap.add_argument("--configs", nargs="+", default=["SI", "HI"], help="HI and/or SI")
+    ap.add_argument("--out", default=str(repo_root() / "data" / "bench_inhand_prior.json"))
     args = ap.parse_args()
     if args.trials < 1:
         ap.error(f"--trials must be at least 1, got {args.trials}")
+    stored = {"version": __version__, "trials": args.trials, "results": []}
     for config in args.configs:
         hand, _ = check_config(config)
         for scenario in ("complete", "noise"):
@@ -44,6 +50,9 @@ def main() -> None:
             for name, r in results.items():
                 ratio = r.captured / max(base.captured, 1)
                 print(f"  {name:32s} {r.line()}  ({ratio:.2f}x the baseline's captured)")
+                stored["results"].append(
+                    {"config": config, "scenario": scenario, "variant": name, **r.summary()}
+                )
             default = variants(hand)["prior, gate 5 % (default)"]
             for share in (0.25, 0.05):
                 p = replace(default, likelihood=replace(default.likelihood, min_known=share))
@@ -52,6 +61,11 @@ def main() -> None:
                     f"  gate {share * 100:2.0f} %: the true pose passes in {passed:.0%}, "
                     f"a pose slid 5 mm along the brick fails in {rejected:.0%}"
                 )
+    if args.out != "-":
+        with open(args.out, "w") as f:
+            json.dump(stored, f, indent=1)
+            f.write("\n")
+        print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":

@@ -95,6 +95,18 @@ class Relocalized:
         """Frames whose inserted-with pose is within the clutch's capture."""
         return int(((self.mm < CAPTURE_MM) & (self.deg < CAPTURE_DEG)).sum())
 
+    def summary(self) -> dict:
+        """The figures of ``line`` as numbers (mm, deg; counts)."""
+        return {
+            "frames": len(self.ok),
+            "accepted": int(self.ok.sum()),
+            "median_mm": round(float(np.median(self.mm)), 3),
+            "median_deg": round(float(np.median(self.deg)), 3),
+            "p90_mm": round(float(np.percentile(self.mm, 90)), 3),
+            "p90_deg": round(float(np.percentile(self.deg, 90)), 3),
+            "captured": self.captured,
+        }
+
     def line(self) -> str:
         n = len(self.ok)
         return (

@@ -229,3 +229,31 @@ def plot_ablation(trials_by_hand: dict):
     )
     fig.tight_layout()
     return fig
+
+
+def plot_prior_variants(stored: dict):
+    """Algorithm 2's variants on held-out in-hand frames (``benchmarks/bench_inhand_prior.py``'s
+    stored figures): per configuration and scenario, the share of frames whose inserted-with pose
+    lies within the clutch's capture (left), and the median error of that pose (right)."""
+    rows = stored["results"]
+    groups = list(dict.fromkeys((r["config"], r["scenario"]) for r in rows))
+    names = list(dict.fromkeys(r["variant"] for r in rows))
+    fig, (ax_c, ax_e) = plt.subplots(1, 2, figsize=(12, 4))
+    width = 0.8 / len(names)
+    x = np.arange(len(groups))
+    for k, name in enumerate(names):
+        got = {(r["config"], r["scenario"]): r for r in rows if r["variant"] == name}
+        share = [100 * got[g]["captured"] / got[g]["frames"] for g in groups]
+        deg = [got[g]["median_deg"] for g in groups]
+        ax_c.bar(x + (k - (len(names) - 1) / 2) * width, share, width, label=name)
+        ax_e.bar(x + (k - (len(names) - 1) / 2) * width, deg, width, label=name)
+    for ax in (ax_c, ax_e):
+        ax.set_xticks(x, [f"{c}, {s}" for c, s in groups])
+    ax_c.set_ylabel("within capture (1.2 mm, 3 deg), % of frames")
+    ax_e.set_ylabel("median rotation error of the pose inserted with, deg")
+    ax_c.legend(fontsize=8, loc="lower left")
+    fig.suptitle(
+        f"Algorithm 2 with and without the grasp prior, {stored['trials']} held-out trials each"
+    )
+    fig.tight_layout()
+    return fig
