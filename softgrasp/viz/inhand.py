@@ -251,9 +251,10 @@ def plot_prior_variants(stored: dict):
         ax.set_xticks(x, [f"{c}, {s}" for c, s in groups])
     ax_c.set_ylabel("within capture (1.2 mm, 3 deg), % of frames")
     ax_e.set_ylabel("median rotation error of the pose inserted with, deg")
-    ax_c.legend(fontsize=8, loc="lower left")
+    handles, labels = ax_c.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(names), fontsize=9)
     fig.suptitle(
         f"Algorithm 2 with and without the grasp prior, {stored['trials']} held-out trials each"
     )
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     return fig
