@@ -249,8 +249,8 @@ def plot_prior_variants(stored: dict):
         ax_e.bar(x + (k - (len(names) - 1) / 2) * width, deg, width, label=name)
     for ax in (ax_c, ax_e):
         ax.set_xticks(x, [f"{c}, {s}" for c, s in groups])
-    ax_c.set_ylabel("within capture (1.2 mm, 3 deg), % of frames")
-    ax_e.set_ylabel("median rotation error of the pose inserted with, deg")
+    ax_c.set_ylabel("within capture (1.2 mm, 3 deg), %")
+    ax_e.set_ylabel("median rotation error, deg")
     handles, labels = ax_c.get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=len(names), fontsize=9)
     fig.suptitle(
