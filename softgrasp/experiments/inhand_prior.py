@@ -116,21 +116,26 @@ class Relocalized:
         )
 
 
+def _localize(r, params: InHandParams, model, clf):
+    """Algorithm 2 with ``params`` on an ``InHandRecord``'s frame, FK, plan and calibration."""
+    return localize_in_hand(
+        r.frame,
+        model,
+        r.X_WE_fk,
+        r.X_EO_planned,
+        clf,
+        X_WC=r.X_WC,
+        params=params,
+        fk_covariance=r.fk_covariance,
+    )
+
+
 def relocalize(records, params: InHandParams, hand_kind: str) -> Relocalized:
     """Algorithm 2 with ``params`` on every record's frame (its FK, planned grasp and calibration)."""
     model, clf = process_model(), load_hand_classifier(hand_kind)
     out = []
     for r in records:
-        res = localize_in_hand(
-            r.frame,
-            model,
-            r.X_WE_fk,
-            r.X_EO_planned,
-            clf,
-            X_WC=r.X_WC,
-            params=params,
-            fk_covariance=r.fk_covariance,
-        )
+        res = _localize(r, params, model, clf)
         used = res.X_WO if res.ok else r.X_WE_fk @ r.X_EO_planned
         e = pose_error(used, r.X_WO_true, model.symmetries)
         out.append((res.ok, e.mm, e.deg))
@@ -147,16 +152,7 @@ def gate_rates(records, params: InHandParams, hand_kind: str, slide: float = 0.0
     radius = float(np.linalg.norm(model.extent) / 2) + params.roi_margin
     passed, rejected = [], []
     for r in records:
-        res = localize_in_hand(
-            r.frame,
-            model,
-            r.X_WE_fk,
-            r.X_EO_planned,
-            clf,
-            X_WC=r.X_WC,
-            params=params,
-            fk_covariance=r.fk_covariance,
-        )
+        res = _localize(r, params, model, clf)
         if res.n_points == 0:
             continue  # no readings near the object: nothing to score
         erased = r.frame.depth.astype(np.float32, copy=True)
