@@ -15,10 +15,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 from tqdm.auto import tqdm
 
-from ..camera import deproject
-from ..geometry import pose_error, se3, transform_points
+from ..geometry import pose_error, se3
 from ..params import ASSEMBLY
-from ..perception.icp import FIXED_KERNELS, DepthView, likelihood, prepare
+from ..perception.icp import FIXED_KERNELS, DepthView, likelihood, prepare, subsample
 from ..perception.inhand import InHandParams, localize_in_hand
 from ..trial.configs import check_config
 from ..trial.inhand import in_hand_params, load_hand_classifier
@@ -146,20 +145,17 @@ def relocalize(records, params: InHandParams, hand_kind: str) -> Relocalized:
 def gate_rates(records, params: InHandParams, hand_kind: str, slide: float = 0.005):
     """(share of frames whose true pose scores at least ``params.min_likelihood``, share of poses
     slid ``slide`` m either way along the brick that score below it), with the frame's own erasing
-    mask and readings (Algorithm 2's)."""
+    mask and readings (Algorithm 2's: ``InHandResult.points_W``, subsampled as its final likelihood)."""
     model, clf = process_model(), load_hand_classifier(hand_kind)
     surface = prepare(model)
-    radius = float(np.linalg.norm(model.extent) / 2) + params.roi_margin
     passed, rejected = [], []
     for r in records:
         res = _localize(r, params, model, clf)
-        if res.n_points == 0:
-            continue  # no readings near the object: nothing to score
+        if res.points_W is None:
+            continue  # ICP never ran (too few readings near the object): nothing to score
         erased = r.frame.depth.astype(np.float32, copy=True)
         erased[res.hand_mask] = np.nan
-        pts = transform_points(r.X_WC, deproject(erased, np.asarray(r.frame.K, dtype=float)))
-        centre = (r.X_WE_fk @ r.X_EO_planned)[:3, 3]
-        pts = pts[np.linalg.norm(pts - centre, axis=1) < radius][: params.max_points]
+        pts = subsample(res.points_W, params.max_points)  # the final likelihood's points
         view = DepthView(erased, np.asarray(r.frame.K, dtype=float), r.X_WC)
         T = r.X_WO_true
         poses = np.stack([T, T @ se3(None, (slide, 0.0, 0.0)), T @ se3(None, (-slide, 0.0, 0.0))])

@@ -130,8 +130,9 @@ class InHandParams:
 class InHandResult:
     """The refined pose X_WO (None when the localization failed), its likelihood (0 on failure),
     the reason of a failure, the erasing mask used (dilated; computed in the object's image window
-    only, False elsewhere), the depth readings used, the stage timings in ms, and the ICP's pose
-    even when its likelihood was too low (``candidate``, for ablations; None if ICP never ran)."""
+    only, False elsewhere), the number of depth readings used, the stage timings in ms, the ICP's
+    pose even when its likelihood was too low (``candidate``, for ablations; None if ICP never ran)
+    and the readings themselves, world frame (``points_W``; None if ICP never ran)."""
 
     X_WO: np.ndarray | None
     likelihood: float
@@ -140,6 +141,7 @@ class InHandResult:
     n_points: int = 0
     timings_ms: dict = field(default_factory=dict)
     candidate: np.ndarray | None = None
+    points_W: np.ndarray | None = None
 
     @property
     def ok(self) -> bool:
@@ -330,9 +332,10 @@ def localize_in_hand(
     mask = np.zeros((H, W), dtype=bool)
     timings: dict[str, float] = {}
 
-    def failed(reason: str, candidate: np.ndarray | None = None, n: int = 0) -> InHandResult:
+    def failed(reason: str, candidate: np.ndarray | None = None, points_W=None) -> InHandResult:
         timings["total"] = (time.perf_counter() - t0) * 1e3
-        return InHandResult(None, 0.0, reason, mask, n, timings, candidate)
+        n = 0 if points_W is None else len(points_W)
+        return InHandResult(None, 0.0, reason, mask, n, timings, candidate, points_W)
 
     surface = prepare(model)
     radius = float(np.linalg.norm(model.extent) / 2) + params.roi_margin
@@ -381,8 +384,9 @@ def localize_in_hand(
         return failed(what)
     t2 = time.perf_counter()
     timings["erase"] = (t2 - t1) * 1e3
+    pts_W = transform_points(X_WC, pts_C)
     X_WO, like = refine_in_hand(
-        transform_points(X_WC, pts_C),
+        pts_W,
         surface,
         X_WO_init,
         DepthView(erased, K, X_WC),
@@ -396,14 +400,14 @@ def localize_in_hand(
             f"ICP left the object's neighbourhood ({moved * 1e3:.0f} mm from the initial pose, "
             f"the readings used lie within {radius * 1e3:.0f} mm)",
             None,
-            len(pts_C),
+            pts_W,
         )
     if like < params.min_likelihood:
         return failed(
             f"the refined pose explains the depth poorly (likelihood {like:.2f} < "
             f"{params.min_likelihood})",
             X_WO,
-            len(pts_C),
+            pts_W,
         )
     timings["total"] = (time.perf_counter() - t0) * 1e3
-    return InHandResult(X_WO, like, None, mask, len(pts_C), timings, X_WO)
+    return InHandResult(X_WO, like, None, mask, len(pts_W), timings, X_WO, pts_W)
