@@ -11,6 +11,10 @@ trial from its spec with the code as it is now, and prints:
     rerun's, and whether the rerun's rate lies inside the stored rate's 95 % Wilson interval;
   * the wall time per trial, stored against now (the ratio is the speed-up).
 Rows that disagree are listed so that they can be rerun one by one with ``softgrasp trial``.
+
+``--null-change`` reruns the same rows with gravity 1 ppm stronger (the difference between 0 and
+3 m above sea level): a change no outcome should depend on. Its agreement is the chaotic floor,
+what a behaviour-preserving physics change can be expected to reach on the same rows.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ import numpy as np
 from softgrasp.experiments.assembly import results_file, run_spec
 from softgrasp.experiments.runner import COLUMNS, ResultsFile, TrialSpec, run_trials
 from softgrasp.experiments.stats import wilson
+from softgrasp.params import PHYSICS
 
 EXPERIMENTS = ("noise", "complete", "sweep")
 #: Columns that must agree for a rerun to count as identical (time and version may differ).
@@ -62,6 +67,16 @@ def sample_rows(n: int, seed: int) -> list[dict]:
     return picked
 
 
+def run_spec_null_change(spec: TrialSpec):
+    """``run_spec`` with gravity 1 ppm stronger (module level: spawned workers unpickle it)."""
+    import dataclasses
+
+    import softgrasp.sim.scene as scene
+
+    scene.PHYSICS = dataclasses.replace(PHYSICS, gravity=PHYSICS.gravity * (1 + 1e-6))
+    return run_spec(spec)
+
+
 def same(a, b) -> bool:
     if isinstance(a, float) and isinstance(b, float):
         return (math.isnan(a) and math.isnan(b)) or a == b
@@ -73,7 +88,13 @@ def main() -> None:
     ap.add_argument("--rows", type=int, default=20, help="stored rows to rerun (default 20)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0, help="seed of the row sample")
+    ap.add_argument(
+        "--null-change",
+        action="store_true",
+        help="rerun with gravity 1 ppm stronger: the agreement of a change nothing depends on",
+    )
     args = ap.parse_args()
+    trial = run_spec_null_change if args.null_change else run_spec
     stored = sample_rows(args.rows, args.seed)
     by_exp: dict[str, list[dict]] = defaultdict(list)
     for r in stored:
@@ -83,10 +104,13 @@ def main() -> None:
         for name, rows in by_exp.items():
             extra = ("sigma_t_mm",) if name == "sweep" else ()
             out = ResultsFile(Path(tmp) / f"{name}.csv", extra)
-            run_trials([spec_of(r) for r in rows], run_spec, out, workers=args.workers)
+            run_trials([spec_of(r) for r in rows], trial, out, workers=args.workers)
             rerun.update({(r["experiment"], r["config"], r["trial"]): r for r in out.rows})
 
-    print(f"\n{len(stored)} stored rows rerun (baseline: the rows in data/results/, as committed)")
+    change = " with gravity 1 ppm stronger (--null-change)" if args.null_change else ""
+    print(
+        f"\n{len(stored)} stored rows rerun{change} (baseline: the rows in data/results/, as committed)"
+    )
     differ, outcome_differ = [], []
     for r in stored:
         new = rerun[(r["experiment"], r["config"], r["trial"])]
