@@ -250,7 +250,14 @@ class ArmParams:
     max_torque: tuple[float, ...] = (50.0, 50.0, 50.0, 50.0, 15.0, 15.0, 15.0)
     position_gain: float = 0.3
     velocity_gain: float = 1.0
-    max_joint_speed: float = 1.5  # rad/s (Baxter's joints: 2.0-4.0 rad/s)
+    # Joint speed limits, rad/s (S0 S1 E0 E1 W0 W1 W2): Baxter's maximum joint speeds, 2.0 rad/s for
+    # the shoulder and elbow joints and 4.0 rad/s for the wrist joints (Rethink Robotics, Baxter
+    # "Hardware Specifications"; versions of baxter_description's URDF, RethinkRobotics/baxter_common,
+    # give 2.5 and 5.0). Free-space moves, the empty hand from home to above the brick, run at them.
+    joint_speed_limits: tuple[float, ...] = (2.0, 2.0, 2.0, 2.0, 4.0, 4.0, 4.0)
+    # Moves near the brick or holding it: every joint at most this (rad/s), besides the hand's speed
+    # of the move (``GraspParams``, ``AssemblyParams``).
+    max_joint_speed: float = 1.5
     # Every move starts and ends on a trapezoidal velocity profile that reaches its cruise speed in
     # ``ramp_time`` s, as joint trajectory controllers blend waypoints: 1.5 m/s^2 at the hand at the
     # 0.3 m/s carry speed, gentle next to industrial arms' several m/s^2. A move that starts at full
@@ -589,7 +596,8 @@ class GraspParams:
     # into it. (The soft hand's grasp height is its own: ``SoftHandParams.grasp_height``.)
     tip_clearance_hard: float = 0.008
     move_speed: float = 0.15  # m/s of the hand near the block (descend, lift)
-    approach_speed: float = 0.60  # m/s of the hand in free space (home to above the block)
+    # Home to above the block is a free-space move: at Baxter's joint speed limits
+    # (``ArmParams.joint_speed_limits``), the hand's speed not capped.
     # The descent's last ``guard_start`` is a guarded move at ``guard_speed`` (the insertion's
     # speed): it stops where the wrist force rises ``ArmParams.guard_force``. A rigid jaw that lands
     # on the brick stops it above the grasp pose, and the grasp is abandoned ("blocked").

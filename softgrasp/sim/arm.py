@@ -231,7 +231,7 @@ def arm_urdf(hand: str, p: ArmParams = ARM, hand_params=None) -> str:
                 (0, 0, 1),
                 (p.lower[i], p.upper[i]),
                 effort=p.max_torque[i],
-                velocity=p.max_joint_speed,
+                velocity=p.joint_speed_limits[i],
             )
         )
         parent = link
@@ -383,12 +383,18 @@ class Arm:
             path.append(q)
         return path
 
-    def path_times(self, path: list[np.ndarray], speed: float) -> np.ndarray:
-        """Arrival times (s) of the waypoints: E at most ``speed`` m/s, joints at most their speed limit."""
+    def path_times(
+        self, path: list[np.ndarray], speed: float | None, free_space: bool = False
+    ) -> np.ndarray:
+        """Arrival times (s) of the waypoints: E at most ``speed`` m/s (None: uncapped) and every
+        joint at most ``ArmParams.max_joint_speed``, or, for a ``free_space`` move, at its own limit
+        (``ArmParams.joint_speed_limits``, Baxter's)."""
         qs = np.asarray(path)
-        ps = np.array([forward_kinematics(q, self.tool_length, self.params)[:3, 3] for q in qs])
-        dt = np.maximum(
-            np.linalg.norm(np.diff(ps, axis=0), axis=1) / speed,
-            np.abs(np.diff(qs, axis=0)).max(axis=1) / self.params.max_joint_speed,
+        limits = np.asarray(
+            self.params.joint_speed_limits if free_space else self.params.max_joint_speed
         )
+        dt = (np.abs(np.diff(qs, axis=0)) / limits).max(axis=1)
+        if speed is not None:
+            ps = np.array([forward_kinematics(q, self.tool_length, self.params)[:3, 3] for q in qs])
+            dt = np.maximum(dt, np.linalg.norm(np.diff(ps, axis=0), axis=1) / speed)
         return np.concatenate([[0.0], np.cumsum(np.maximum(dt, 1e-3))])

@@ -186,7 +186,7 @@ def execute_grasp(
     lap("plan")
     if plan is None:
         return GraspResult("unreachable", timings_ms=timings)
-    world.follow(plan.approach, arm.path_times(plan.approach, p.approach_speed))
+    world.follow(plan.approach, arm.path_times(plan.approach, None, free_space=True))
     lap("approach")
     depth = 0.0
     world.follow(plan.descend, arm.path_times(plan.descend, p.move_speed))
