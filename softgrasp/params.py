@@ -611,7 +611,7 @@ class GraspParams:
     reseat_speed: float = 0.01  # m/s
     close_time: float = 0.7  # s allowed for closing
     lift_height: float = 0.10  # m: lift 10 cm to test the grasp
-    hold_time: float = 1.0  # s: then hold 1 s (a slipping grasp shows)
+    hold_time: float = 1.0  # s at most: the hold ends once the block rests (a slipping one shows)
     success_height: float = 0.05  # m: block at least this far above the table after the hold
     follow_tolerance: float = 0.02  # m: the block moved with the hand within this distance
     # Waits that end when what they wait for is at rest (``RobotWorld.wait_until_still``): every

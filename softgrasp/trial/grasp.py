@@ -221,7 +221,16 @@ def execute_grasp(
     lap("lift")
     lifted = bottom_height(world, block) > 0.01
     X_EO_start = invert(arm.true_tool_pose()) @ world.X_WO(block)
-    depth = max(depth, _wait_watching(world, block, p.hold_time))
+    # The hold ends once the block rests in the still hand (a slipping one keeps moving and is held
+    # to the end), at most ``hold_time``.
+    deepest = [depth]
+    world.wait_until_still(
+        p.hold_time,
+        bodies=[block.body],
+        every=8,
+        watch=lambda: deepest.append(_penetration(world, block)),
+    )
+    depth = max(deepest)
     lap("hold")
 
     X_WO = world.X_WO(block)
