@@ -427,6 +427,15 @@ class SoftHandParams:
     time_step: float = 1.0 / 480.0  # s
     solver_iterations: int = 200
     constraint_solver: str = "dantzig"  # "dantzig" (MLCP) or "pgs" (Bullet's default)
+    # Regularization of the pivoting solve (Bullet's global constraint force mixing, added to the
+    # diagonal of every row). Without it the pivoting solve fails on the held brick's redundant
+    # contacts (up to four coplanar points per pad, the post's four feet) in most steps of the carry
+    # and insertion, and Bullet falls back to cold-started PGS: 2.9 ms a step against 0.7
+    # (benchmarks/bench_trial.py). As a compliance it is a contact stiffness of 1 / (cfm dt) =
+    # 4.8e9 N/m, three orders of magnitude stiffer than the stiffest contact in the scene (ABS on ABS
+    # over a 1 mm patch, 2 E a with E = 2 GPa: 4e6 N/m), so no contact yields measurably more; 1e-8
+    # already stops most fallbacks, 1e-7 is the decade above it.
+    global_cfm: float = 1e-7
     # How far the brick's true pose in the hand is from the planned grasp once the fingers have
     # closed under the paper's pose noise (sigma_t 20 mm, sigma_r 20 deg): RMS per axis of the planned
     # brick frame (x along the brick), translation mm and rotation deg about x, y, z. Measured on the
@@ -564,6 +573,7 @@ class HardGripperParams:
     time_step: float = 1.0 / 480.0  # s
     solver_iterations: int = 50
     constraint_solver: str = "pgs"
+    global_cfm: float = 0.0  # PGS needs no regularization (``SoftHandParams.global_cfm``)
     # The brick's in-hand pose after closing against the planned grasp, as
     # ``SoftHandParams.grasp_spread_t_mm`` (the same rig and draws, of them the 17 the jaws grasped
     # and carried): the jaws square the brick up and centre it between them.

@@ -469,11 +469,12 @@ class HardGripper(_Hand):
 
 
 def configure_physics(client, p) -> None:
-    """Set ``client``'s step, iterations and constraint solver to those hand ``p`` is validated at
-    (``time_step``, ``solver_iterations``, ``constraint_solver``)."""
+    """Set ``client``'s step, iterations, constraint solver and its regularization to those hand
+    ``p`` is validated at (``time_step``, ``solver_iterations``, ``constraint_solver``,
+    ``global_cfm``)."""
     from .scene import set_physics
 
-    set_physics(client, p.time_step, p.solver_iterations, p.constraint_solver)
+    set_physics(client, p.time_step, p.solver_iterations, p.constraint_solver, p.global_cfm)
 
 
 def hand_parameters(kind: str, p=None):

@@ -101,9 +101,12 @@ class Block:
 SOLVER_TYPES = {"pgs": 1, "dantzig": 3}
 
 
-def set_physics(client, time_step: float, solver_iterations: int, solver: str = "pgs") -> None:
-    """Set ``client``'s step (s), solver iterations and constraint solver (a ``SOLVER_TYPES`` name),
-    with deterministic pair ordering. Every world sets all three, so a client reused across
+def set_physics(
+    client, time_step: float, solver_iterations: int, solver: str = "pgs", global_cfm: float = 0.0
+) -> None:
+    """Set ``client``'s step (s), solver iterations, constraint solver (a ``SOLVER_TYPES`` name) and
+    the solver's regularization ``global_cfm`` (Bullet's constraint force mixing, added to every
+    row), with deterministic pair ordering. Every world sets them all, so a client reused across
     worlds never keeps another world's solver."""
     if solver not in SOLVER_TYPES:
         raise ValueError(
@@ -114,6 +117,7 @@ def set_physics(client, time_step: float, solver_iterations: int, solver: str = 
             fixedTimeStep=time_step,
             numSolverIterations=solver_iterations,
             constraintSolverType=SOLVER_TYPES[solver],
+            globalCFM=global_cfm,
             deterministicOverlappingPairs=1,
         )
 
