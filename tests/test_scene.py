@@ -36,6 +36,27 @@ def test_settled_blocks_rest_on_the_table_where_they_were_put():
     assert truth["seed"] == 3 and len(truth["objects"]) == 3
 
 
+def test_settled_bricks_sleep_until_something_touches_them():
+    with TabletopScene(seed=3, n_blocks=2) as scene:
+        c = scene.client
+        resting, struck = scene.blocks
+        c.stepSimulation()  # the step that puts them to sleep still moves them (by a micrometre)
+        before = [scene.X_WO(b) for b in scene.blocks]
+        for _ in range(240):
+            c.stepSimulation()
+        # Asleep: left out of the solve, not a micrometre of contact jitter.
+        assert np.array_equal(scene.X_WO(resting), before[0])
+        # A steel ball dropped on the other wakes it: the contact moves it.
+        top = scene.X_WO(struck)[:3, 3] + (0.012, 0.0, 0.03)
+        ball = c.createMultiBody(
+            0.2, c.createCollisionShape(c.GEOM_SPHERE, radius=0.01), -1, top.tolist()
+        )
+        for _ in range(240):
+            c.stepSimulation()
+        assert c.getBasePositionAndOrientation(ball)[0][2] < top[2] - 0.005  # it landed
+        assert not np.array_equal(scene.X_WO(struck), before[1])
+
+
 def test_same_seed_same_scene_different_seed_different_scene():
     def poses(seed):
         with TabletopScene(seed=seed, n_blocks=2) as s:

@@ -174,6 +174,13 @@ class TabletopScene:
             for i, X in enumerate(poses)
         ]
         self.settle()
+        # A brick at rest sleeps: Bullet leaves it out of the solve (its ~25 contacts with the table
+        # cost the soft hand's solver 0.2 ms a step) until a moving body touches a brick on the table
+        # (that wakes every brick on it), and it falls asleep again after resting for 2 s.
+        for b in self.blocks:
+            c.changeDynamics(b.body, -1, activationState=c.ACTIVATION_STATE_ENABLE_SLEEPING)
+            if self._speed(b.body) < PHYSICS.settle_speed:
+                c.changeDynamics(b.body, -1, activationState=c.ACTIVATION_STATE_SLEEP)
 
     def settle(self) -> int:
         """Step until every brick is at rest (or the time limit); returns the steps taken."""
