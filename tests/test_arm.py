@@ -10,6 +10,7 @@ from softgrasp.sim.arm import (
     forward_kinematics,
     inverse_kinematics,
 )
+from softgrasp.sim.bodies import get_base_pose, set_base_pose
 from softgrasp.sim.robot_world import RobotWorld
 from softgrasp.sim.scene import connect
 
@@ -45,6 +46,33 @@ def test_urdf_carries_the_published_joint_limits():
     text = arm_urdf("hard")
     for lo, hi in zip(ARM.lower, ARM.upper):
         assert f'lower="{lo:.6f}" upper="{hi:.6f}"' in text
+
+
+def test_urdf_carries_baxters_joint_speed_limits(client):
+    client.resetSimulation()
+    client.setPhysicsEngineParameter(fixedTimeStep=1 / 240)
+    arm = Arm(client, "hard")
+    speeds = [client.getJointInfo(arm.body, j)[11] for j in arm.joints]
+    assert speeds == pytest.approx(ARM.joint_speed_limits)
+
+
+def test_free_space_moves_run_each_joint_at_its_limit_and_careful_moves_slower(client):
+    client.resetSimulation()
+    client.setPhysicsEngineParameter(fixedTimeStep=1 / 240)
+    arm = Arm(client, "hard")
+    q0 = np.array(ARM.ready)
+    wrist, shoulder = q0.copy(), q0.copy()
+    wrist[6] += 1.0  # W2 alone: 1 rad at 4 rad/s
+    shoulder[0] += 1.0  # S0 alone: 1 rad at 2 rad/s
+    assert arm.path_times([q0, wrist], None, free_space=True)[-1] == pytest.approx(0.25)
+    assert arm.path_times([q0, shoulder], None, free_space=True)[-1] == pytest.approx(0.5)
+    # Near or holding the brick: every joint at most max_joint_speed, and the hand at the speed given.
+    careful = arm.path_times([q0, wrist], None)[-1]
+    assert careful == pytest.approx(1.0 / ARM.max_joint_speed)
+    p0 = forward_kinematics(q0, arm.tool_length)[:3, 3]
+    p1 = forward_kinematics(shoulder, arm.tool_length)[:3, 3]
+    slow = arm.path_times([q0, shoulder], 0.05)[-1]
+    assert slow == pytest.approx(max(np.linalg.norm(p1 - p0) / 0.05, 1.0 / ARM.max_joint_speed))
 
 
 def test_inverse_kinematics_reaches_the_workspace_within_limits():
@@ -126,8 +154,8 @@ def test_wait_until_still_ends_at_rest_and_waits_for_a_moving_body():
         brick = world.blocks[0].body
         held = world.wait_until_still(1.0, bodies=[brick])
         assert held == pytest.approx(GRASP.rest_window, abs=4 * world.dt)
-        pos, quat = world.client.getBasePositionAndOrientation(brick)
-        world.client.resetBasePositionAndOrientation(brick, (pos[0], pos[1], pos[2] + 0.05), quat)
+        X = get_base_pose(world.client, brick)
+        set_base_pose(world.client, brick, se3(X[:3, :3], X[:3, 3] + (0.0, 0.0, 0.05)))
         fall = world.wait_until_still(1.0, bodies=[brick])
         assert fall > GRASP.rest_window + 0.05  # 5 cm of fall take 0.1 s, then it bounces and rests
         assert world.wait_until_still(0.05, bodies=[brick]) <= 0.05 + world.dt  # the cap holds

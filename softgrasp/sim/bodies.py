@@ -41,10 +41,12 @@ def get_base_pose(client, body: int) -> np.ndarray:
 
 
 def set_base_pose(client, body: int, X_WB: np.ndarray) -> None:
-    """Teleport a body so that its base link frame is at X_WB (velocities untouched)."""
+    """Teleport a body so that its base link frame is at X_WB (velocities untouched), awake: a
+    sleeping brick (``TabletopScene``) would otherwise hang where it was put."""
     client.resetBasePositionAndOrientation(
         body, *pose_to_pybullet(X_WB @ _X_link_com(client, body))
     )
+    client.changeDynamics(body, -1, activationState=client.ACTIVATION_STATE_WAKE_UP)
 
 
 def _quads_visual(client, quads, rgba) -> int:
