@@ -439,11 +439,11 @@ class SoftHandParams:
     # How far the brick's true pose in the hand is from the planned grasp once the fingers have
     # closed under the paper's pose noise (sigma_t 20 mm, sigma_r 20 deg): RMS per axis of the planned
     # brick frame (x along the brick), translation mm and rotation deg about x, y, z. Measured on the
-    # floating-hand rig over the 44 of 50 draws it grasped and carried
+    # floating-hand rig over the 43 of 50 draws it grasped and carried
     # (``experiments.hand_validation.grasp_spread``, printed by ``benchmarks/bench_hands.py``).
     # In-hand localization takes it as its prior (``perception.inhand.GraspPrior``).
-    grasp_spread_t_mm: tuple[float, float, float] = (17.2, 4.5, 2.4)
-    grasp_spread_r_deg: tuple[float, float, float] = (2.8, 0.9, 2.5)
+    grasp_spread_t_mm: tuple[float, float, float] = (16.6, 4.6, 2.6)
+    grasp_spread_r_deg: tuple[float, float, float] = (3.2, 0.9, 1.9)
     rgba: tuple[float, float, float, float] = (0.62, 0.32, 0.86, 1.0)  # violet tinted silicone
     # The hub and post in the fingers' colour (printed or cast so): the colour classifier of
     # Algorithm 2 then masks the whole hand, as the paper's masks its soft hand, and a dark post on
