@@ -29,7 +29,8 @@ def pose_from_pybullet(position, quaternion) -> np.ndarray:
     return X
 
 
-def _X_link_com(client, body: int) -> np.ndarray:
+def X_link_com(client, body: int) -> np.ndarray:
+    """A body's centre-of-mass frame in its base link frame (pybullet reports poses of the former)."""
     info = client.getDynamicsInfo(body, -1)
     return pose_from_pybullet(info[3], info[4])
 
@@ -37,15 +38,13 @@ def _X_link_com(client, body: int) -> np.ndarray:
 def get_base_pose(client, body: int) -> np.ndarray:
     """World pose of a body's base link frame (pybullet reports its centre-of-mass frame)."""
     X_W_com = pose_from_pybullet(*client.getBasePositionAndOrientation(body))
-    return X_W_com @ np.linalg.inv(_X_link_com(client, body))
+    return X_W_com @ np.linalg.inv(X_link_com(client, body))
 
 
 def set_base_pose(client, body: int, X_WB: np.ndarray) -> None:
     """Teleport a body so that its base link frame is at X_WB (velocities untouched), awake: a
     sleeping brick (``TabletopScene``) would otherwise hang where it was put."""
-    client.resetBasePositionAndOrientation(
-        body, *pose_to_pybullet(X_WB @ _X_link_com(client, body))
-    )
+    client.resetBasePositionAndOrientation(body, *pose_to_pybullet(X_WB @ X_link_com(client, body)))
     client.changeDynamics(body, -1, activationState=client.ACTIVATION_STATE_WAKE_UP)
 
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..geometry import invert, rotation_angle
 from ..params import BRICK, CLUTCH, BrickDims, ClutchParams
-from .bodies import get_base_pose, pose_from_pybullet, pose_to_pybullet
+from .bodies import X_link_com, pose_from_pybullet, pose_to_pybullet
 
 
 @dataclass(frozen=True)
@@ -60,19 +60,28 @@ class Clutch:
         self.client, self.lower, self.upper, self.d, self.p = client, lower, upper, d, p
         self.constraint: int | None = None
         self._X_01_engaged: np.ndarray | None = None
+        # Each brick's centre-of-mass frame in its base frame, inverted once (``get_base_pose`` reads
+        # it from the engine every call; ``update`` runs every few physics steps).
+        self._com_inv = {b: np.linalg.inv(X_link_com(client, b)) for b in (lower, upper)}
+
+    def _pose(self, body: int) -> np.ndarray:
+        """The body's base-frame pose in W, as ``get_base_pose`` computes it."""
+        return (
+            pose_from_pybullet(*self.client.getBasePositionAndOrientation(body))
+            @ self._com_inv[body]
+        )
 
     @property
     def engaged(self) -> bool:
         return self.constraint is not None
 
     def seating(self) -> Seating:
-        c = self.client
-        return seating(get_base_pose(c, self.lower), get_base_pose(c, self.upper), self.d)
+        return seating(self._pose(self.lower), self._pose(self.upper), self.d)
 
     def update(self) -> bool:
         """Engage when seated, release when pulled apart; returns whether it is engaged."""
         c = self.client
-        X_W0, X_W1 = get_base_pose(c, self.lower), get_base_pose(c, self.upper)
+        X_W0, X_W1 = self._pose(self.lower), self._pose(self.upper)
         if self.constraint is None:
             if seating(X_W0, X_W1, self.d).seated(self.p):
                 self._engage()
@@ -105,4 +114,4 @@ class Clutch:
             parentFrameOrientation=quat,
         )
         c.changeConstraint(self.constraint, maxForce=self.p.holding_force)
-        self._X_01_engaged = invert(get_base_pose(c, self.lower)) @ get_base_pose(c, self.upper)
+        self._X_01_engaged = invert(self._pose(self.lower)) @ self._pose(self.upper)

@@ -62,15 +62,18 @@ class RobotWorld(TabletopScene):
             hand_params=self.hand_params,
         )
         self.sim_time = 0.0
+        # Looked up once: ``step`` runs every physics step (a client attribute is a new callable each
+        # time it is read).
+        self._step_simulation = self.client.stepSimulation
 
-    @property
+    @cached_property
     def dt(self) -> float:
         """The physics step, s: the one the hand is validated at."""
         return hand_parameters(self.hand_kind, self.hand_params).time_step
 
     def step(self, n: int = 1) -> None:
         """Advance n physics steps, running the hand's controller before each."""
-        before_step, step, dt = self.arm.hand.before_step, self.client.stepSimulation, self.dt
+        before_step, step, dt = self.arm.hand.before_step, self._step_simulation, self.dt
         for _ in range(n):
             before_step(dt)
             step()
@@ -158,14 +161,14 @@ class RobotWorld(TabletopScene):
         speeds = (qs[1:] - qs[:-1]) / (tau[1:] - tau[:-1])[:, None]
         arrivals, last = tau.tolist(), len(tau) - 2
         profile = Trapezoid(float(tau[-1]), self.arm_params.ramp_time)
-        duration = profile.duration
-        n = max(1, int(np.ceil(duration / self.dt)))
+        duration, dt, command, step = profile.duration, self.dt, self.arm.command, self.step
+        n = max(1, int(np.ceil(duration / dt)))
         for k in range(1, n + 1):
-            s, rate = profile.at(min(k * self.dt, duration))
+            s, rate = profile.at(min(k * dt, duration))
             i = min(max(bisect_left(arrivals, s) - 1, 0), last)
             dq = speeds[i]
-            self.arm.command(qs[i] + (s - tau[i]) * dq, dq * rate if k < n else None)
-            self.step()
+            command(qs[i] + (s - tau[i]) * dq, dq * rate if k < n else None)
+            step()
             if stop is not None and k % check_every == 0 and stop():
                 self.arm.command(self.arm.measured_q())
                 return False
