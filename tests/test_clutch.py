@@ -5,7 +5,7 @@ import pytest
 
 from softgrasp.geometry import rot_z, se3
 from softgrasp.params import BRICK, TABLE, ClutchParams
-from softgrasp.sim.bodies import _X_link_com, create_brick, get_base_pose, pose_to_pybullet
+from softgrasp.sim.bodies import X_link_com, create_brick, get_base_pose, pose_to_pybullet
 from softgrasp.sim.clutch import Clutch, seating
 from softgrasp.sim.scene import TabletopScene
 
@@ -17,7 +17,7 @@ class Holder:
 
     def __init__(self, client, body, X_WB, max_force):
         self.c, self.body, self.max_force = client, body, max_force
-        self.X_com = _X_link_com(client, body)
+        self.X_com = X_link_com(client, body)
         pos, quat = pose_to_pybullet(X_WB @ self.X_com)
         self.cid = client.createConstraint(
             body,
