@@ -35,10 +35,13 @@ def X_link_com(client, body: int) -> np.ndarray:
     return pose_from_pybullet(info[3], info[4])
 
 
-def get_base_pose(client, body: int) -> np.ndarray:
-    """World pose of a body's base link frame (pybullet reports its centre-of-mass frame)."""
+def get_base_pose(client, body: int, X_com_link: np.ndarray | None = None) -> np.ndarray:
+    """World pose of a body's base link frame (pybullet reports its centre-of-mass frame).
+    ``X_com_link``: the inverse of ``X_link_com``, if the caller keeps it (it never changes)."""
     X_W_com = pose_from_pybullet(*client.getBasePositionAndOrientation(body))
-    return X_W_com @ np.linalg.inv(X_link_com(client, body))
+    if X_com_link is None:
+        X_com_link = np.linalg.inv(X_link_com(client, body))
+    return X_W_com @ X_com_link
 
 
 def set_base_pose(client, body: int, X_WB: np.ndarray) -> None:

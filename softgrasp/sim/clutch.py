@@ -16,7 +16,7 @@ import numpy as np
 
 from ..geometry import invert, rotation_angle
 from ..params import BRICK, CLUTCH, BrickDims, ClutchParams
-from .bodies import X_link_com, pose_from_pybullet, pose_to_pybullet
+from .bodies import X_link_com, get_base_pose, pose_from_pybullet, pose_to_pybullet
 
 
 @dataclass(frozen=True)
@@ -60,16 +60,12 @@ class Clutch:
         self.client, self.lower, self.upper, self.d, self.p = client, lower, upper, d, p
         self.constraint: int | None = None
         self._X_01_engaged: np.ndarray | None = None
-        # Each brick's centre-of-mass frame in its base frame, inverted once (``get_base_pose`` reads
-        # it from the engine every call; ``update`` runs every few physics steps).
-        self._com_inv = {b: np.linalg.inv(X_link_com(client, b)) for b in (lower, upper)}
+        # Each brick's base frame in its centre-of-mass frame, read from the engine once (``update``
+        # runs every few physics steps).
+        self._X_com_link = {b: np.linalg.inv(X_link_com(client, b)) for b in (lower, upper)}
 
     def _pose(self, body: int) -> np.ndarray:
-        """The body's base-frame pose in W, as ``get_base_pose`` computes it."""
-        return (
-            pose_from_pybullet(*self.client.getBasePositionAndOrientation(body))
-            @ self._com_inv[body]
-        )
+        return get_base_pose(self.client, body, self._X_com_link[body])
 
     @property
     def engaged(self) -> bool:
