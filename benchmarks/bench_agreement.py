@@ -12,6 +12,10 @@ trial from its spec with the code as it is now, and prints:
   * the wall time per trial, stored against now (the ratio is the speed-up).
 Rows that disagree are listed so that they can be rerun one by one with ``softgrasp trial``.
 
+``--workers 1`` reruns them serially and ``--dask`` on a local Dask cluster of two worker processes:
+against rows written with two local workers, every column agreeing shows that the scheduling
+changes nothing.
+
 ``--null-change`` reruns the same rows with gravity 1 ppm stronger (the difference between 0 and
 3 m above sea level): a change no outcome should depend on. Its agreement is the chaotic floor,
 what a behaviour-preserving physics change can be expected to reach on the same rows.
@@ -93,8 +97,24 @@ def main() -> None:
         action="store_true",
         help="rerun with gravity 1 ppm stronger: the agreement of a change nothing depends on",
     )
+    ap.add_argument(
+        "--dask",
+        action="store_true",
+        help="rerun on a local Dask cluster of two worker processes (one thread each)",
+    )
     args = ap.parse_args()
     trial = run_spec_null_change if args.null_change else run_spec
+    if not args.dask:
+        compare(args, trial, None)
+        return
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster:
+        compare(args, trial, cluster.scheduler_address)
+
+
+def compare(args, trial, scheduler: str | None) -> None:
+    """Rerun the sampled rows with ``trial`` (locally, or on ``scheduler``) and print the agreement."""
     stored = sample_rows(args.rows, args.seed)
     by_exp: dict[str, list[dict]] = defaultdict(list)
     for r in stored:
@@ -104,10 +124,13 @@ def main() -> None:
         for name, rows in by_exp.items():
             extra = ("sigma_t_mm",) if name == "sweep" else ()
             out = ResultsFile(Path(tmp) / f"{name}.csv", extra)
-            run_trials([spec_of(r) for r in rows], trial, out, workers=args.workers)
+            run_trials(
+                [spec_of(r) for r in rows], trial, out, workers=args.workers, scheduler=scheduler
+            )
             rerun.update({(r["experiment"], r["config"], r["trial"]): r for r in out.rows})
 
     change = " with gravity 1 ppm stronger (--null-change)" if args.null_change else ""
+    change += " on a local Dask cluster" if scheduler else f" with {args.workers} worker(s)"
     print(
         f"\n{len(stored)} stored rows rerun{change} (baseline: the rows in data/results/, as committed)"
     )
