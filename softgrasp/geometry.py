@@ -53,6 +53,29 @@ def rot_z(theta: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def rectangle_gap(
+    centre_a: Sequence[float],
+    yaw_a: float,
+    half_a: Sequence[float],
+    centre_b: Sequence[float],
+    yaw_b: float,
+    half_b: Sequence[float],
+) -> float:
+    """Gap between two rectangles in a plane (centres (x, y), yaws rad, half extents along their own
+    x and y; metres): the widest gap along any of their four edge normals (separating axes), negative
+    the least overlap when they intersect. Apart, it is at most their true distance (equal unless
+    the closest points are two corners)."""
+    ca, cb = np.asarray(centre_a, float), np.asarray(centre_b, float)
+    axes_a = rot_z(yaw_a)[:2, :2].T  # rows: a's x and y axes
+    axes_b = rot_z(yaw_b)[:2, :2].T
+    gap = -np.inf
+    for n in (*axes_a, *axes_b):
+        reach_a = np.abs(axes_a @ n) @ np.asarray(half_a, float)
+        reach_b = np.abs(axes_b @ n) @ np.asarray(half_b, float)
+        gap = max(gap, abs((cb - ca) @ n) - reach_a - reach_b)
+    return float(gap)
+
+
 def is_rigid(X: np.ndarray, tol: float = 1e-6) -> bool:
     """True when X is a 4x4 proper rigid transform."""
     X = np.asarray(X, dtype=float)

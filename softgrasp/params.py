@@ -483,6 +483,15 @@ class SoftHandParams:
         return float(np.arcsin(reach / self.finger_length))
 
     @property
+    def open_footprint(self) -> tuple[float, float]:
+        """m, half extents of the open fingers seen from above, about the hand's axis: (along E's
+        x, across the pairs; along E's y). The outer lower corner of a splayed tip sits half a
+        thickness times cos(beta) outside the tip's centre line, ``open_span`` / 2 + thickness / 2
+        from the axis."""
+        half_x = self.open_span / 2 + self.finger_thickness / 2 * (1 + np.cos(self.mount_splay))
+        return float(half_x), self.pair_spacing / 2 + self.finger_width / 2
+
+    @property
     def length(self) -> float:
         """Flange to E (palm plus the open fingers' height), metres."""
         return self.palm_height + self.finger_length * np.cos(self.mount_splay)

@@ -10,6 +10,7 @@ from softgrasp.geometry import (
     karcher_mean,
     mean_pose,
     pose_error,
+    rectangle_gap,
     repeatability,
     rot_z,
     rotation_angle,
@@ -119,3 +120,24 @@ def test_pose_error_respects_symmetries():
     err = pose_error(off, X_true, sym)
     assert err.deg == pytest.approx(2.0)
     assert err.mm == pytest.approx(1.0)
+
+
+def test_rectangle_gap_measures_separation_and_overlap_in_any_orientation():
+    # Side by side along x: 0.10 apart centre to centre, half widths 0.02 and 0.03 -> 0.05 apart.
+    assert rectangle_gap((0, 0), 0.0, (0.02, 0.01), (0.1, 0), 0.0, (0.03, 0.01)) == pytest.approx(
+        0.05
+    )
+    # The second turned a quarter turn: its 0.01 half extent now faces the first.
+    assert rectangle_gap(
+        (0, 0), 0.0, (0.02, 0.01), (0.1, 0), np.pi / 2, (0.03, 0.01)
+    ) == pytest.approx(0.07)
+    # Overlapping by 0.01 along their own y; symmetric in its arguments.
+    along_y = 0.09 * np.array([-np.sin(0.3), np.cos(0.3)])
+    args = ((0, 0), 0.3, (0.02, 0.05), along_y, 0.3, (0.02, 0.05))
+    assert rectangle_gap(*args) == pytest.approx(-0.01)
+    assert rectangle_gap(*args) == pytest.approx(rectangle_gap(*args[3:], *args[:3]))
+    # A rectangle beside a long one turned 45 deg: the true gap is found on the long one's normal.
+    d = 0.05 + 0.01 + 0.1
+    assert rectangle_gap(
+        (0, 0), np.pi / 4, (0.1, 0.01), d * np.array([-1, 1]) / np.sqrt(2), np.pi / 4, (0.05, 0.05)
+    ) == pytest.approx(d - 0.01 - 0.05)

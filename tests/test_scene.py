@@ -2,10 +2,16 @@ import numpy as np
 import pytest
 
 from softgrasp.cli import VERBS, main
+from softgrasp.geometry import rectangle_gap
 from softgrasp.io import load_frame, load_truth
 from softgrasp.models import load_model
 from softgrasp.params import BRICK, TABLE
-from softgrasp.sim.scene import TabletopScene, random_block_poses
+from softgrasp.sim.scene import (
+    PLACEMENT_MARGIN,
+    TabletopScene,
+    grasp_keep_clear,
+    random_block_poses,
+)
 
 
 def test_random_poses_are_upright_separate_and_inside_the_workspace():
@@ -19,6 +25,52 @@ def test_random_poses_are_upright_separate_and_inside_the_workspace():
     gaps = [np.linalg.norm(a - b) for i, a in enumerate(centres) for b in centres[i + 1 :]]
     assert min(gaps) >= np.hypot(*model.extent[:2])
     assert all(np.allclose(X[:3, 2], (0, 0, 1)) for X in poses)
+
+
+def _yaw(X):
+    return float(np.arctan2(X[1, 0], X[0, 0]))
+
+
+def test_bricks_drawn_for_the_robot_keep_clear_of_the_open_hand_at_each_other():
+    model = load_model("duplo_2x4")
+    keep, half = grasp_keep_clear(), model.extent[:2] / 2
+    gaps, redrawn = [], 0
+    for seed in range(40):
+        free = random_block_poses(np.random.default_rng(seed), 2, model)
+        poses = random_block_poses(np.random.default_rng(seed), 2, model, keep_clear=keep)
+        a, b = ((X[:2, 3], _yaw(X)) for X in poses)
+        gaps += [rectangle_gap(*a, keep, *b, half), rectangle_gap(*b, keep, *a, half)]
+        redrawn += not np.array_equal(np.array(free), np.array(poses))
+    assert min(gaps) >= PLACEMENT_MARGIN
+    assert 0 < redrawn < 40  # close pairs are redrawn; the rest are the scenes drawn without it
+
+
+def test_the_keep_clear_rectangle_holds_both_open_hands_seen_from_above():
+    from softgrasp.sim.hand_rig import Rig
+
+    def footprint(kind):
+        """Half extents along E's x, y of the fingers' parts below the brick's top (the soft palm's
+        post, the only other such part, stands on the studs inside the brick's outline)."""
+        rig = Rig(kind, brick=False, gravity=False)
+        try:
+            rig.wait(0.3)
+            c, E = rig.client, rig.true_tool_pose()[:3, 3]
+            fingers = [
+                j
+                for j in range(c.getNumJoints(rig.body))
+                if c.getJointInfo(rig.body, j)[12].decode().startswith("finger")
+            ]
+            boxes = [np.array(c.getAABB(rig.body, j)) - E for j in fingers]
+            low = [box for box in boxes if box[0, 2] < BRICK.height]
+            return np.max([np.abs(box[:, :2]) for box in low], axis=(0, 1))
+        finally:
+            rig.close()
+
+    keep_O = np.array(grasp_keep_clear())
+    keep_E = keep_O[::-1]  # E's x along O's y at the top grasp
+    soft, hard = footprint("soft"), footprint("hard")
+    assert soft == pytest.approx(keep_E, abs=0.5e-3)  # the soft hand is the rule (AABB: exact here)
+    assert np.all(hard < keep_E)
 
 
 def test_too_many_blocks_is_a_clear_error():

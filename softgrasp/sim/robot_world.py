@@ -18,15 +18,16 @@ from ..camera import look_at
 from ..params import ARM, GRASP, ArmParams
 from .arm import Arm
 from .hands import configure_physics, hand_parameters
-from .scene import TabletopScene
+from .scene import TabletopScene, grasp_keep_clear
 
 
 class RobotWorld(TabletopScene):
     """``TabletopScene`` plus an ``Arm`` (``.arm``, its hand ``.arm.hand``) at its home pose.
 
     ``hand`` is "soft" or "hard" (``hand_params`` replaces its default parameters);
-    ``joint_offsets`` the arm's encoder error (None: the fixed robot's default). Other
-    arguments as for ``TabletopScene``.
+    ``joint_offsets`` the arm's encoder error (None: the fixed robot's default). Random bricks
+    keep clear of the open hand at each other's grasps (``scene.grasp_keep_clear``: the robot may
+    pick any of them). Other arguments as for ``TabletopScene``.
     """
 
     def __init__(
@@ -47,6 +48,7 @@ class RobotWorld(TabletopScene):
         self.arm_params = arm_params
         self.gui = gui
         self.sim_time = 0.0
+        kwargs.setdefault("keep_clear", grasp_keep_clear())
         super().__init__(seed=seed, n_blocks=n_blocks, poses=poses, gui=gui, **kwargs)
 
     def reset(self, poses) -> None:

@@ -12,11 +12,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..camera import RgbdCamera
-from ..geometry import rot_z, se3
+from ..geometry import rectangle_gap, rot_z, se3
 from ..io import Frame
 from ..models import Model, load_model
 from ..native import quiet_native_output
-from ..params import BLOCK_COLOURS, BRICK, LIGHT, PHYSICS, TABLE, LightParams, TableParams
+from ..params import (
+    BLOCK_COLOURS,
+    BRICK,
+    LIGHT,
+    PHYSICS,
+    SOFT_HAND,
+    TABLE,
+    LightParams,
+    TableParams,
+)
 from .bodies import (
     create_brick,
     create_floor,
@@ -26,8 +35,19 @@ from .bodies import (
     table_plane,
 )
 
-#: Smallest gap between the bounding circles of two placed bricks, metres.
+#: Smallest gap between two placed bricks' bounding circles, and between a brick and the open hand
+#: at another brick's grasp pose (``keep_clear``), metres.
 PLACEMENT_MARGIN = 0.01
+
+
+def grasp_keep_clear() -> tuple[float, float]:
+    """m, half extents in a brick's frame O (along its x, along its y) of the open soft hand at the
+    brick's top grasp (E's x along O's y; ``trial.grasp.grasp_poses``): the fingers reach 81 mm
+    from the hand's axis across the brick. The jaws' footprint lies inside it
+    (``tests/test_scene.py``), so one rule serves both hands and all four configurations share
+    their scenes."""
+    along_x_E, along_y_E = SOFT_HAND.open_footprint
+    return along_y_E, along_x_E
 
 
 def connect(gui: bool = False):
@@ -62,29 +82,48 @@ def random_block_poses(
     model: Model,
     table: TableParams = TABLE,
     max_tries: int = 2000,
+    keep_clear: tuple[float, float] | None = None,
 ) -> list[np.ndarray]:
-    """n upright, non-overlapping brick poses X_WO uniformly in the table's workspace."""
+    """n upright, non-overlapping brick poses X_WO uniformly in the table's workspace.
+
+    Bounding circles stay ``PLACEMENT_MARGIN`` apart. ``keep_clear`` (half extents along O's x
+    and y, m; e.g. ``grasp_keep_clear()``) is a rectangle about every brick that no other brick
+    may come within ``PLACEMENT_MARGIN`` of: the open hand grasping any one brick does not land on
+    another. A draw that breaks it is redrawn (a scene none of whose draws breaks it is the same
+    with the rule or without)."""
     x0, x1, y0, y1 = table.workspace
     radius = float(np.hypot(*model.extent[:2]) / 2)
     min_dist = 2 * radius + PLACEMENT_MARGIN
+    half = model.extent[:2] / 2
     z = table.top_height + BRICK.height / 2
     centres: list[np.ndarray] = []
-    poses = []
+    yaws: list[float] = []
     for _ in range(max_tries):
         if len(centres) == n:
             break
         c = np.array([rng.uniform(x0 + radius, x1 - radius), rng.uniform(y0 + radius, y1 - radius)])
-        if all(np.linalg.norm(c - o) >= min_dist for o in centres):
+        if not all(np.linalg.norm(c - o) >= min_dist for o in centres):
+            continue
+        yaw = rng.uniform(0, 2 * np.pi)
+        if keep_clear is None or all(
+            min(
+                rectangle_gap(c, yaw, keep_clear, o, o_yaw, half),
+                rectangle_gap(o, o_yaw, keep_clear, c, yaw, half),
+            )
+            >= PLACEMENT_MARGIN
+            for o, o_yaw in zip(centres, yaws)
+        ):
             centres.append(c)
-            poses.append(se3(rot_z(rng.uniform(0, 2 * np.pi)), (c[0], c[1], z)))
+            yaws.append(yaw)
     if len(centres) < n:
         area = (x1 - x0) * (y1 - y0)
+        rule = "" if keep_clear is None else ", each clear of the open hand at the others"
         raise ValueError(
-            f"{n} blocks cannot fit on the table's {x1 - x0:.2f} x {y1 - y0:.2f} m workspace "
-            f"({area / (np.pi * (min_dist / 2) ** 2):.0f} at most in theory; "
-            f"only {len(centres)} were placed)"
+            f"{n} blocks cannot fit on the table's {x1 - x0:.2f} x {y1 - y0:.2f} m workspace{rule} "
+            f"({area / (np.pi * (min_dist / 2) ** 2):.0f} at most in theory by their bounding "
+            f"circles; only {len(centres)} were placed in {max_tries} draws)"
         )
-    return poses
+    return [se3(rot_z(yaw), (c[0], c[1], z)) for c, yaw in zip(centres, yaws)]
 
 
 @dataclass
@@ -126,7 +165,8 @@ class TabletopScene:
     """Table, bricks and the mounted sensor in a fresh pybullet world.
 
     ``poses`` (a list of X_WO) places bricks where given; otherwise ``n_blocks`` random
-    poses are drawn from ``seed``. The world is settled before it is returned. ``model`` is a
+    poses are drawn from ``seed`` (``keep_clear``: see ``random_block_poses``). The world is
+    settled before it is returned. ``model`` is a
     model name (see ``models.load_model``) or a ``Model``. A ``client`` passed in (e.g.
     ``process_client()``) is reset, and left connected by ``close``.
     """
@@ -140,6 +180,7 @@ class TabletopScene:
         gui: bool = False,
         camera: RgbdCamera | None = None,
         client=None,
+        keep_clear: tuple[float, float] | None = None,
     ):
         if n_blocks < 0:
             raise ValueError(f"the number of blocks must be non-negative, got {n_blocks}")
@@ -151,7 +192,7 @@ class TabletopScene:
         self.camera = camera if camera is not None else RgbdCamera.mounted()
         self.model = model if isinstance(model, Model) else load_model(model)
         if poses is None:
-            poses = random_block_poses(self.rng, n_blocks, self.model)
+            poses = random_block_poses(self.rng, n_blocks, self.model, keep_clear=keep_clear)
         self.reset(poses)
 
     def reset(self, poses: list[np.ndarray]) -> None:
