@@ -13,6 +13,12 @@ def test_wilson_interval_known_values():
     assert wilson(0, 20).low == 0 and wilson(0, 20).high > 0.1
     assert wilson(20, 20).high == 1 and wilson(20, 20).low < 0.9
     assert str(wilson(30, 50)) == "60% [46, 72]"
+    # The interval holds the rate at every n, also at 0 and n, where rounding once left it out
+    # (30 of 30 gave a high 1e-16 below 1, a negative error bar).
+    for n in range(1, 201):
+        for k in (0, 1, n - 1, n):
+            r = wilson(k, n)
+            assert r.low <= k / n <= r.high
     with pytest.raises(ValueError):
         wilson(3, 2)
 

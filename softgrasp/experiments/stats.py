@@ -36,4 +36,6 @@ def wilson(k: int, n: int, confidence: float = 0.95) -> Rate:
     denom = 1 + z**2 / n
     centre = (p + z**2 / (2 * n)) / denom
     half = z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / denom
-    return Rate(k, n, float(max(0.0, centre - half)), float(min(1.0, centre + half)))
+    # Clipped to hold p: at k = n (or 0) rounding leaves centre + half a hair below 1 (above 0).
+    low, high = min(max(0.0, centre - half), p), max(min(1.0, centre + half), p)
+    return Rate(k, n, float(low), float(high))
