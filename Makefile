@@ -25,13 +25,16 @@ CHROMIUM ?= /usr/bin/chromium
 # from stored benchmark data, then every notebook in full mode (they read data/results/).
 # The noise sweep (beyond the paper, 400 trials) and the soft hand's sensitivity study (720) are not
 # part of `all`: each runs as its own command after it.
+# A notebook cell that runs over 15 minutes (in full mode the longest takes a few) fails the
+# run with the cell named instead of hanging it: a kernel once sat idle waiting for a lost reply.
 reproduce: $(STAMP)
 	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment all --workers 2
 	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment sweep --workers 2
 	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment sensitivity --workers 2
 	$(HEADLESS) $(PY) benchmarks/bench_grasp.py --plot-only
 	ls notebooks/0*.ipynb | xargs -P 2 -I{} env SOFTGRASP_QUICK=0 \
-	  $(VENV)/bin/jupyter nbconvert --to notebook --execute --inplace {}
+	  $(VENV)/bin/jupyter nbconvert --to notebook --execute --inplace \
+	  --ExecutePreprocessor.timeout=900 {}
 
 test: lint test-package test-notebooks test-browser
 
