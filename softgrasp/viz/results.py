@@ -367,7 +367,10 @@ def sensitivity_figure(
     from ..experiments import sensitivity as sens
 
     fig, axes = plt.subplots(1, len(sens.SCENARIOS), figsize=(11, 4.2), sharey=True)
-    labels = ["default"] + [f"{p}\nx{f:g}" for p in sens.PARAMETERS for f in sens.FACTORS]
+    # One word per line: the parameters' names are wider than their columns.
+    labels = ["default"] + [
+        f"{p.replace('_', chr(10))}\nx{f:g}" for p in sens.PARAMETERS for f in sens.FACTORS
+    ]
     for ax, scenario in zip(np.atleast_1d(axes), sens.SCENARIOS):
         base = {
             c: [r for r in rs if r["trial"] < sens.TRIALS]
