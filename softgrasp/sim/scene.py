@@ -166,9 +166,9 @@ class TabletopScene:
 
     ``poses`` (a list of X_WO) places bricks where given; otherwise ``n_blocks`` random
     poses are drawn from ``seed`` (``keep_clear``: see ``random_block_poses``). The world is
-    settled before it is returned. ``model`` is a
-    model name (see ``models.load_model``) or a ``Model``. A ``client`` passed in (e.g.
-    ``process_client()``) is reset, and left connected by ``close``.
+    settled before it is returned. ``model`` is a model name (see ``models.load_model``) or a
+    ``Model``. A ``client`` passed in (e.g. ``process_client()``) is reset, and left connected by
+    ``close``.
     """
 
     def __init__(
