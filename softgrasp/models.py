@@ -31,7 +31,8 @@ class Primitive:
 
 
 def brick_primitives(d: BrickDims = BRICK) -> list[Primitive]:
-    """Solid parts of the brick: top plate, four walls, studs, and (solid) tubes."""
+    """Solid parts of the brick: top plate, four walls, studs, and (solid) tubes, the tubes
+    ``tube_recess`` shorter than the walls at their lower end."""
     h, L, W, t = d.height, d.length, d.width, d.top_thickness
     wall_h = h - t
     wall_z = -t / 2
@@ -54,7 +55,9 @@ def brick_primitives(d: BrickDims = BRICK) -> list[Primitive]:
     for x, y in d.tube_centres:
         parts.append(
             Primitive(
-                "cylinder", (d.tube_outer_radius, d.tube_outer_radius, wall_h), (x, y, wall_z)
+                "cylinder",
+                (d.tube_outer_radius, d.tube_outer_radius, wall_h - d.tube_recess),
+                (x, y, wall_z + d.tube_recess / 2),
             )
         )
     return parts

@@ -44,6 +44,11 @@ class BrickDims:
     wall_clearance: float = 0.0002
     tube_clearance: float = 0.00005
     tube_inner_radius: float = 0.0048
+    # The tubes end this far above the walls' lower edge: Duplo's patent makes them "slightly
+    # shorter than the height of the sidewalls" so that a LEGO brick's studs can couple to the
+    # underside (described at brickarchive.org/2018/01/duplo), so at least a LEGO stud's 1.7 mm.
+    # A brick on the table stands on its walls alone.
+    tube_recess: float = 0.0017
     mass: float = 0.016  # kg, a Duplo 2x4 weighs about 15-17 g (kitchen-scale measurement)
     lateral_friction: float = 0.5  # ABS on ABS, static friction 0.4-0.5 (engineering tables)
     # Bullet multiplies the two bodies' spinning-friction coefficients (m: torque about the contact

@@ -83,7 +83,9 @@ def test_a_compliant_holder_lets_a_slightly_misaligned_brick_slide_in(offset):
 
 def test_a_misaligned_brick_rests_on_the_studs_and_lifts_alone():
     seat, engaged, lift = insert_and_lift((0.004, 0.0))
-    assert seat.height == pytest.approx(BRICK.stud_height, abs=1e-3)
+    # 4 mm along x puts the upper brick's tubes on the studs: it rests on them, their recess below
+    # the walls' edge lower than the stud tops.
+    assert seat.height == pytest.approx(BRICK.stud_height - BRICK.tube_recess, abs=1e-3)
     assert not engaged
     assert abs(lift) < 1e-3
 

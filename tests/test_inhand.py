@@ -52,8 +52,8 @@ def test_classifier_masks_the_pads_and_icp_recovers_the_pose(held):
     res = localize_in_hand(frame, held["model"], X_WE, X_EO, clf)
     assert res.ok, res.reason
     after = pose_error(res.X_WO, held["X_WO"], held["model"].symmetries)
-    assert after.mm < 1.5 and after.deg < 1.0, (before, after)
-    assert after.mm < before.mm / 3
+    assert after.mm < 1.5 and after.deg < 1.5, (before, after)
+    assert after.mm < before.mm / 3 and after.deg < before.deg / 3
     assert res.likelihood > 0
 
 

@@ -88,6 +88,22 @@ def test_settled_blocks_rest_on_the_table_where_they_were_put():
     assert truth["seed"] == 3 and len(truth["objects"]) == 3
 
 
+def test_a_brick_on_the_table_stands_on_its_walls_not_its_recessed_tubes():
+    with TabletopScene(seed=3, n_blocks=1) as scene:
+        c, (block,) = scene.client, scene.blocks
+        c.stepSimulation()  # a contact query needs one collision pass since the last reset
+        points = c.getContactPoints(bodyA=block.body, bodyB=scene.table)
+        assert points
+        X_OW = np.linalg.inv(scene.X_WO(block))
+        p_O = np.array([X_OW[:3, :3] @ cp[5] + X_OW[:3, 3] for cp in points])
+        # Every point is under a wall: within a wall's thickness of the outline, at the bottom.
+        from_edge = np.minimum(
+            BRICK.length / 2 - np.abs(p_O[:, 0]), BRICK.width / 2 - np.abs(p_O[:, 1])
+        )
+        assert from_edge.max() < max(BRICK.wall_thickness_x, BRICK.wall_thickness_y) + 1e-4
+        assert p_O[:, 2] == pytest.approx(-BRICK.height / 2, abs=5e-4)
+
+
 def test_settled_bricks_sleep_until_something_touches_them():
     with TabletopScene(seed=3, n_blocks=2) as scene:
         c = scene.client
