@@ -458,17 +458,17 @@ class SoftHandParams:
     # floating-hand rig over the 43 of 50 draws it grasped and carried
     # (``experiments.hand_validation.grasp_spread``, printed by ``benchmarks/bench_hands.py``).
     # In-hand localization takes it as its prior (``perception.inhand.GraspPrior``).
-    grasp_spread_t_mm: tuple[float, float, float] = (16.6, 4.6, 2.6)
-    grasp_spread_r_deg: tuple[float, float, float] = (3.2, 0.9, 1.9)
+    grasp_spread_t_mm: tuple[float, float, float] = (16.7, 4.7, 2.4)
+    grasp_spread_r_deg: tuple[float, float, float] = (3.2, 1.0, 0.15)
     # The same when the plan is as good as Algorithm 1's (``GRASP_SPREAD_LEVELS_MM``: 1 mm, 1 deg),
     # 30 rig draws, all grasped (``benchmarks/bench_hands.py --noise-only --grasps 30 --sigma-t 1``).
     # The brick seats on the post 1.9 mm above the plan in every draw (the z entry), and keeps the
-    # plan's orientation: 0.03 deg about z, below 1e-4 deg about x and y (here 0.01 deg, the
+    # plan's orientation: 0.09 deg about y, 0.03 about z, below 0.005 about x (here 0.01 deg, the
     # smallest scale given). Algorithm 2's prior when the robot's belief is that precise (the
     # complete scenario): a wide prior there let the ICP slide the brick along its hidden length
     # (4 mm off in two Table 2 trials of 0.5.0 whose plan was 1.2 mm off).
-    grasp_spread_precise_t_mm: tuple[float, float, float] = (0.85, 0.053, 1.91)
-    grasp_spread_precise_r_deg: tuple[float, float, float] = (0.01, 0.01, 0.03)
+    grasp_spread_precise_t_mm: tuple[float, float, float] = (0.87, 0.05, 1.91)
+    grasp_spread_precise_r_deg: tuple[float, float, float] = (0.01, 0.09, 0.03)
     rgba: tuple[float, float, float, float] = (0.62, 0.32, 0.86, 1.0)  # violet tinted silicone
     # The hub and post in the fingers' colour (printed or cast so): the colour classifier of
     # Algorithm 2 then masks the whole hand, as the paper's masks its soft hand, and a dark post on
@@ -611,12 +611,12 @@ class HardGripperParams:
     # The brick's in-hand pose after closing against the planned grasp, as
     # ``SoftHandParams.grasp_spread_t_mm`` (the same rig and draws, of them the 17 the jaws grasped
     # and carried): the jaws square the brick up and centre it between them.
-    grasp_spread_t_mm: tuple[float, float, float] = (13.4, 0.3, 0.5)
-    grasp_spread_r_deg: tuple[float, float, float] = (0.2, 1.1, 0.4)
+    grasp_spread_t_mm: tuple[float, float, float] = (13.4, 0.1, 0.37)
+    grasp_spread_r_deg: tuple[float, float, float] = (0.18, 0.77, 0.35)
     # At Algorithm 1's precision (``GRASP_SPREAD_LEVELS_MM``), 30 rig draws, all grasped
     # (``bench_hands.py --noise-only --grasps 30 --sigma-t 1``): as ``SoftHandParams``'.
-    grasp_spread_precise_t_mm: tuple[float, float, float] = (0.85, 0.054, 0.023)
-    grasp_spread_precise_r_deg: tuple[float, float, float] = (0.19, 0.17, 0.24)
+    grasp_spread_precise_t_mm: tuple[float, float, float] = (0.85, 0.06, 0.04)
+    grasp_spread_precise_r_deg: tuple[float, float, float] = (0.25, 0.22, 0.3)
 
     @property
     def closed_gap(self) -> float:
