@@ -26,7 +26,7 @@ from scipy.spatial.transform import Rotation, Slerp
 from ..geometry import se3
 from ..native import quiet_native_output
 from ..params import ARM, ArmParams
-from .bodies import pose_from_pybullet, pose_to_pybullet
+from .bodies import exclude_self_pairs, pose_from_pybullet, pose_to_pybullet
 from .hands import hand_class, urdf_frame_link, urdf_joint
 
 ARM_JOINTS = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
@@ -290,6 +290,7 @@ class Arm:
                 useFixedBase=True,
                 flags=client.URDF_USE_INERTIA_FROM_FILE,
             )
+        exclude_self_pairs(client, self.body)
         names = {
             client.getJointInfo(self.body, j)[1].decode(): j
             for j in range(client.getNumJoints(self.body))

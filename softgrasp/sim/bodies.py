@@ -44,6 +44,20 @@ def get_base_pose(client, body: int, X_com_link: np.ndarray | None = None) -> np
     return X_W_com @ X_com_link
 
 
+#: Bullet's broadphase filter bit of a robot's moving links (bits 1-32 are Bullet's own groups).
+ROBOT_GROUP = 64
+
+
+def exclude_self_pairs(client, body: int) -> None:
+    """Keep pairs of ``body``'s own moving links out of the broadphase. pybullet loads a URDF
+    without self-collision, so the narrow phase rejects such a pair every step anyway; but their
+    bounding boxes overlap (a finger's segments at each joint, fingers side by side), and each
+    such pair costs a cache entry and a rejection per step. The links keep colliding with
+    everything else; the base keeps its own filter."""
+    for link in range(client.getNumJoints(body)):
+        client.setCollisionFilterGroupMask(body, link, ROBOT_GROUP, -1 & ~ROBOT_GROUP)
+
+
 def set_base_pose(client, body: int, X_WB: np.ndarray) -> None:
     """Teleport a body so that its base link frame is at X_WB (velocities untouched), awake: a
     sleeping brick (``TabletopScene``) would otherwise hang where it was put."""
