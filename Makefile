@@ -25,16 +25,20 @@ CHROMIUM ?= /usr/bin/chromium
 # from stored benchmark data, then every notebook in full mode (they read data/results/).
 # The noise sweep (beyond the paper, 400 trials) and the soft hand's sensitivity study (720) are not
 # part of `all`: each runs as its own command after it.
-# A notebook cell that runs over 15 minutes (in full mode the longest takes a few) fails the
-# run with the cell named instead of hanging it: a kernel once sat idle waiting for a lost reply.
+# A notebook cell that runs over 15 minutes (in full mode the longest takes a few) stops its
+# notebook instead of hanging the run, and that notebook runs once more; a second failure fails
+# the run with the cell named. Twice (0.8.0 and 0.9.0), notebook 02, run beside another, sat with
+# an idle kernel waiting for a reply that never came; alone, and in a parallel rerun, it took
+# half a minute. The cause is not known.
+NB_EXECUTE := env SOFTGRASP_QUICK=0 $(VENV)/bin/jupyter nbconvert --to notebook --execute \
+  --inplace --ExecutePreprocessor.timeout=900
 reproduce: $(STAMP)
 	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment all --workers 2
 	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment sweep --workers 2
 	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment sensitivity --workers 2
 	$(HEADLESS) $(PY) benchmarks/bench_grasp.py --plot-only
-	ls notebooks/0*.ipynb | xargs -P 2 -I{} env SOFTGRASP_QUICK=0 \
-	  $(VENV)/bin/jupyter nbconvert --to notebook --execute --inplace \
-	  --ExecutePreprocessor.timeout=900 {}
+	ls notebooks/0*.ipynb | xargs -P 2 -I{} sh -c \
+	  '$(NB_EXECUTE) {} || { echo "{} failed: running it once more"; $(NB_EXECUTE) {}; }'
 
 test: lint test-package test-notebooks test-browser
 
