@@ -37,8 +37,10 @@ import tempfile
 from collections import defaultdict
 from pathlib import Path
 
+from bench_trial import specs_of  # the trial specs bench_trial.py times (same folder)
+
 import softgrasp.trial.run as t_run
-from softgrasp.experiments.assembly import SCENARIO, complete_specs, noise_specs
+from softgrasp.experiments.assembly import SCENARIO
 
 #: column -> Bullet profile zones summed into it (names without their trailing thread digits)
 ZONES = {
@@ -161,9 +163,7 @@ def one(config: str, scenario: str, seed: int, folder: Path, self_pairs: bool) -
         import softgrasp.sim.arm as arm
 
         arm.exclude_self_pairs = lambda client, body: None
-    build = noise_specs if scenario == "noise" else complete_specs
-    spec = [s for s in build([config], trials=seed + 1) if s.seed == seed][0]
-    print(json.dumps(profile_trial(spec, folder)))
+    print(json.dumps(profile_trial(specs_of(scenario, config, [seed])[0], folder)))
 
 
 def main() -> None:

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from softgrasp.cli import VERBS, main
-from softgrasp.geometry import rectangle_gap
+from softgrasp.geometry import invert, rectangle_gap, transform_points
 from softgrasp.io import load_frame, load_truth
 from softgrasp.models import load_model
 from softgrasp.params import BRICK, TABLE
@@ -94,8 +94,7 @@ def test_a_brick_on_the_table_stands_on_its_walls_not_its_recessed_tubes():
         c.stepSimulation()  # a contact query needs one collision pass since the last reset
         points = c.getContactPoints(bodyA=block.body, bodyB=scene.table)
         assert points
-        X_OW = np.linalg.inv(scene.X_WO(block))
-        p_O = np.array([X_OW[:3, :3] @ cp[5] + X_OW[:3, 3] for cp in points])
+        p_O = transform_points(invert(scene.X_WO(block)), np.array([cp[5] for cp in points]))
         # Every point is under a wall: within a wall's thickness of the outline, at the bottom.
         from_edge = np.minimum(
             BRICK.length / 2 - np.abs(p_O[:, 0]), BRICK.width / 2 - np.abs(p_O[:, 1])
