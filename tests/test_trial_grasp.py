@@ -134,3 +134,17 @@ def test_every_grasp_outcome_has_a_colour_in_the_outcome_plots():
     from softgrasp.viz.grasp import OUTCOME_COLOURS
 
     assert set(OUTCOME_COLOURS) == set(GRASP_OUTCOMES)
+
+
+def test_reading_the_true_tool_pose_between_steps_leaves_the_grasp_as_it_is():
+    """Scoring and probes read the true tool pose (Bullet's forward kinematics) between steps: a
+    soft grasp read at the end of every stage ends bit for bit where it ends without the reads."""
+    noise = PlanarNoise(0.008, -0.003, np.radians(6.0))  # a grasp off the brick's centre
+
+    def read(stage, world):
+        world.arm.true_tool_pose()
+
+    plain, _ = grasp_with_noise("S", 3, noise)
+    watched, _ = grasp_with_noise("S", 3, noise, on_stage=read)
+    assert plain.outcome == "grasped"
+    assert np.array_equal(plain.X_EO_true, watched.X_EO_true)

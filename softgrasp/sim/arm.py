@@ -26,7 +26,7 @@ from scipy.spatial.transform import Rotation, Slerp
 from ..geometry import se3
 from ..native import quiet_native_output
 from ..params import ARM, ArmParams
-from .bodies import exclude_self_pairs, pose_from_pybullet, pose_to_pybullet
+from .bodies import exclude_self_pairs, link_pose, pose_to_pybullet
 from .hands import hand_class, urdf_frame_link, urdf_joint
 
 ARM_JOINTS = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
@@ -356,8 +356,7 @@ class Arm:
 
     def true_tool_pose(self) -> np.ndarray:
         """X_WE in the simulator (ground truth, for scoring only)."""
-        s = self.client.getLinkState(self.body, self.tool_link, computeForwardKinematics=True)
-        return pose_from_pybullet(s[4], s[5])
+        return link_pose(self.client, self.body, self.tool_link)
 
     def ik(self, X_WE: np.ndarray, q_seed=None) -> np.ndarray | None:
         """Measured-space joint angles that put E at X_WE by the robot's model, or None (unreachable)."""

@@ -29,6 +29,25 @@ def pose_from_pybullet(position, quaternion) -> np.ndarray:
     return X
 
 
+def link_pose(client, body: int, link: int) -> np.ndarray:
+    """X_WL of ``link`` of multibody ``body`` (world frame, m): Bullet's forward kinematics of the
+    body's present joint state.
+
+    Bullet's cached link frames are not what its forward kinematics computes from the same state
+    (up to 2.8 mm apart in a trial's fast moves), and this query rewrites them before the next step
+    reads them. So a query between steps perturbs the simulation at rounding level, enough to turn
+    a marginal grasp's outcome. ``RobotWorld`` therefore refreshes the frames after every step
+    (``refresh_link_frames``): a query then finds them current and changes nothing."""
+    s = client.getLinkState(body, link, computeForwardKinematics=True)
+    return pose_from_pybullet(s[4], s[5])
+
+
+def refresh_link_frames(client, body: int, link: int = 0) -> None:
+    """Recompute every cached link frame of multibody ``body`` from its joint state (see
+    ``link_pose``); any ``link`` of the body does."""
+    client.getLinkState(body, link, computeForwardKinematics=True)
+
+
 def X_link_com(client, body: int) -> np.ndarray:
     """A body's centre-of-mass frame in its base link frame (pybullet reports poses of the former)."""
     info = client.getDynamicsInfo(body, -1)

@@ -24,7 +24,7 @@ from scipy.spatial.transform import Rotation
 from ..geometry import invert, rot_z, se3
 from ..models import brick_model
 from ..params import BRICK, TABLE
-from .bodies import create_brick, create_table, pose_from_pybullet, pose_to_pybullet
+from .bodies import create_brick, create_table, link_pose, pose_from_pybullet, pose_to_pybullet
 from .hands import configure_physics, hand_class, urdf_frame_link
 from .scene import connect, quiet_native_output
 
@@ -198,8 +198,7 @@ class Rig:
         return False
 
     def true_tool_pose(self) -> np.ndarray:
-        s = self.client.getLinkState(self.body, self.tool_link, computeForwardKinematics=True)
-        return pose_from_pybullet(s[4], s[5])
+        return link_pose(self.client, self.body, self.tool_link)
 
     def X_WO(self) -> np.ndarray:
         return pose_from_pybullet(*self.client.getBasePositionAndOrientation(self.brick_id))

@@ -7,6 +7,7 @@ simulation steps; the hand's controller runs before every step. Poses are world 
 
 from __future__ import annotations
 
+import functools
 import time
 from bisect import bisect_left
 from dataclasses import dataclass
@@ -17,6 +18,7 @@ import numpy as np
 from ..camera import look_at
 from ..params import ARM, GRASP, ArmParams
 from .arm import Arm
+from .bodies import refresh_link_frames
 from .hands import configure_physics, hand_parameters
 from .scene import TabletopScene, grasp_keep_clear
 
@@ -67,6 +69,10 @@ class RobotWorld(TabletopScene):
         # Looked up once: ``step`` runs every physics step (a client attribute is a new callable each
         # time it is read).
         self._step_simulation = self.client.stepSimulation
+        self._refresh_link_frames = functools.partial(
+            refresh_link_frames, self.client, self.arm.body, self.arm.tool_link
+        )
+        self._refresh_link_frames()
 
     @cached_property
     def dt(self) -> float:
@@ -74,11 +80,15 @@ class RobotWorld(TabletopScene):
         return hand_parameters(self.hand_kind, self.hand_params).time_step
 
     def step(self, n: int = 1) -> None:
-        """Advance n physics steps, running the hand's controller before each."""
+        """Advance n physics steps, running the hand's controller before each and refreshing the
+        arm's link frames after each (so that reading the true tool pose between steps, as scoring
+        and probes do, leaves the simulation as it is: ``bodies.link_pose``)."""
         before_step, step, dt = self.arm.hand.before_step, self._step_simulation, self.dt
+        refresh = self._refresh_link_frames
         for _ in range(n):
             before_step(dt)
             step()
+            refresh()
             self.sim_time += dt
             if self.gui:
                 time.sleep(dt)
