@@ -348,9 +348,15 @@ class SoftHandParams:
     - Palm post: a rigid column under the palm on the hand's axis, its foot ``post_gap`` above the
       stud tops at the grasp pose: the brick's top meets it if the brick is pushed up or tips about
       its long axis. Real counterpart: the hub the four finger mounts are screwed to, extended by a
-      printed stand-off ending in four hemispherical rubber bumpers (``post_feet``) over the four
-      central studs (the paper's Fig. 1b shows no such part: an addition). A bumper meets a stud top
-      in one contact point; the flat foot it replaces met each of 4-5 studs in four.
+      printed stand-off faced with a flat rubber pad of ``post_size`` (the paper's Fig. 1b shows no
+      such part: an addition). Flat, because it meets the studs wherever a grasp under the paper's
+      noise holds the brick: its 40 mm reach the end studs of a brick held up to 49 mm off centre
+      along its length, and it bears on the studs up to 12 mm either side of the long axis. Up to
+      0.11.0 the post stood on four rubber bumpers over the central studs (``post_feet``): one
+      contact point per stud where the pad makes up to four, but they reach only 42 mm off centre
+      and bear 8 mm either side. The pad costs 20 % more per soft trial; the carry drift's 95th
+      percentile for SI under noise was 6.2-6.7 mm on the bumpers and 0.6-1.1 mm on the pad
+      (README, "The post's foot").
     - Grasp height: E so that the fingertips meet the faces ``tip_clearance`` above the table.
     - Full pressure 100 kPa: the pressure at which the finger's blocked force is calibrated (SoMo),
       so no extrapolation; it curls a free finger 2.2 rad, over twice the 2 beta = 1.0 rad at which
@@ -401,25 +407,21 @@ class SoftHandParams:
         0.024,
         0.040,
     )  # m along E's x, y; inside the stud field's 32 x 64
-    # Feet of the post, rubber hemispheres (10 mm bumpers, e.g. 3M Bumpon SJ5302: 11.1 mm dia.):
-    # (x, y) of their centres in E, m, over the four central studs of a centred brick (studs at
-    # +/-8 mm across and +/-8, +/-24 mm along it). A sphere meets a stud in one contact point where the
-    # flat column met each stud in four (16-20 of the hand's ~30 contacts); empty: the flat column.
-    post_feet: tuple[tuple[float, float], ...] = (
-        (0.008, 0.008),
-        (0.008, -0.008),
-        (-0.008, 0.008),
-        (-0.008, -0.008),
-    )
+    # Feet of the post, rubber hemispheres of ``post_foot_radius``, as (x, y) of their centres in E,
+    # m; empty (the default): the flat pad. Up to 0.11.0 the post stood on four 10 mm bumpers (e.g.
+    # 3M Bumpon SJ5302, 11.1 mm dia.) over the four central studs of a centred brick (studs at
+    # +/-8 mm across and +/-8, +/-24 mm along it): (+/-0.008, +/-0.008), with
+    # ``post_spinning_friction`` 0.00038 m, (2/3) mu a of the Hertz patch of a quarter of a ~1 N
+    # press on a rubber hemisphere (R 5 mm, E about 2 MPa: a = (3 F R / 4 E*)^(1/3) = 0.7 mm).
+    post_feet: tuple[tuple[float, float], ...] = ()
     post_foot_radius: float = 0.005  # m
     post_gap: float = (
         0.0  # m between the post's foot and the stud tops at the grasp pose (touching)
     )
     tip_clearance: float = 0.003  # m: the tips seat on the faces this far above the table
     post_friction: float = 0.8  # rubber foot on ABS (pair coefficient)
-    # m, (2/3) mu a per foot: a rubber hemisphere (R 5 mm, E about 2 MPa) under a quarter of a
-    # ~1 N press has a Hertz patch a = (3 F R / 4 E*)^(1/3) = 0.7 mm
-    post_spinning_friction: float = 0.00038
+    # m, (2/3) mu a of the flat pad on one stud's top (a = the stud's radius, 4.8 mm)
+    post_spinning_friction: float = 0.0026
     # Simulation settings the hand is validated at (bench_hands): the robot world's 1/480 s step and
     # Bullet's MLCP solver with Dantzig's pivoting method (pybullet constraintSolverType 3). Bullet
     # never warm-starts multibody contact rows, so its default PGS, restarted from zero every step,
@@ -437,8 +439,8 @@ class SoftHandParams:
     # ``pad_torsion_stiffness``): without it a brick pinched on one point per side turned freely
     # about the pinch, 3.8 deg in a 46 deg wrist turn with the brick 20 mm off-centre and yawed
     # 34 deg (0.07 deg with it, 0.09 deg under PGS; ``hand_validation.wrist_turn``). In the rare
-    # fallback steps both act. The post's feet keep Bullet's alone: four points spread +/-8 mm
-    # resist twist through their lateral friction. Grasps far off the brick's centre along its long
+    # fallback steps both act. The post keeps Bullet's alone: its pad meets each stud in up to four
+    # points, whose lateral friction resists twist. Grasps far off the brick's centre along its long
     # axis (only one finger pair on it, |dy| > 35 mm) drop more often than under PGS
     # (bench_hands --noise-only).
     # The MLCP also treats contacts as rigid: ``pad_stiffness`` and ``pad_damping_ratio`` act on the
@@ -451,7 +453,7 @@ class SoftHandParams:
     constraint_solver: str = "dantzig"  # "dantzig" (MLCP) or "pgs" (Bullet's default)
     # Regularization of the pivoting solve (Bullet's global constraint force mixing, added to the
     # diagonal of every row). Without it the pivoting solve fails on the held brick's redundant
-    # contacts (up to four coplanar points per pad, the post's four feet) in most steps of the carry
+    # contacts (up to four coplanar points per pad and per stud under the post) in most steps of the carry
     # and insertion, and Bullet falls back to cold-started PGS: 2.9 ms a step against 0.7
     # (benchmarks/bench_trial.py). As a compliance it is a contact stiffness of 1 / (cfm dt) =
     # 4.8e9 N/m, three orders of magnitude stiffer than the stiffest contact in the scene (ABS on ABS
@@ -461,20 +463,24 @@ class SoftHandParams:
     # How far the brick's true pose in the hand is from the planned grasp once the fingers have
     # closed under the paper's pose noise (sigma_t 20 mm, sigma_r 20 deg): RMS per axis of the planned
     # brick frame (x along the brick), translation mm and rotation deg about x, y, z. Measured on the
-    # floating-hand rig over the 43 of 50 draws it grasped and carried
-    # (``experiments.hand_validation.grasp_spread``, printed by ``benchmarks/bench_hands.py``).
+    # floating-hand rig over the 48 of 50 draws it grasped and carried
+    # (``experiments.hand_validation.grasp_spread``, printed by ``benchmarks/bench_hands.py``), with
+    # the post's flat pad (0.12.0; on the bumpers of 0.11.0: 43 draws, (16.7, 4.7, 2.4) mm and
+    # (3.2, 1.0, 0.15) deg). The pad keeps the brick from tilting about its length; the turn about z
+    # comes from one or two draws whose brick swivels by tens of degrees as the fingers close (90 % of
+    # the draws lie within 0.3 deg of the plan).
     # In-hand localization takes it as its prior (``perception.inhand.GraspPrior``).
-    grasp_spread_t_mm: tuple[float, float, float] = (16.7, 4.7, 2.4)
-    grasp_spread_r_deg: tuple[float, float, float] = (3.2, 1.0, 0.15)
+    grasp_spread_t_mm: tuple[float, float, float] = (20.6, 4.9, 1.6)
+    grasp_spread_r_deg: tuple[float, float, float] = (0.06, 0.33, 3.3)
     # The same when the plan is as good as Algorithm 1's (``GRASP_SPREAD_LEVELS_MM``: 1 mm, 1 deg),
     # 30 rig draws, all grasped (``benchmarks/bench_hands.py --noise-only --grasps 30 --sigma-t 1``).
     # The brick seats on the post 1.9 mm above the plan in every draw (the z entry), and keeps the
-    # plan's orientation: 0.09 deg about y, 0.03 about z, below 0.005 about x (here 0.01 deg, the
-    # smallest scale given). Algorithm 2's prior when the robot's belief is that precise (the
-    # complete scenario): a wide prior there let the ICP slide the brick along its hidden length
-    # (4 mm off in two Table 2 trials of 0.5.0 whose plan was 1.2 mm off).
-    grasp_spread_precise_t_mm: tuple[float, float, float] = (0.87, 0.05, 1.91)
-    grasp_spread_precise_r_deg: tuple[float, float, float] = (0.01, 0.09, 0.03)
+    # plan's orientation: 0.03 deg about z, below 0.005 about x and y (here 0.01 deg, the smallest
+    # scale given; on the bumpers 0.09 about y). Algorithm 2's prior when the robot's belief is that
+    # precise (the complete scenario): a wide prior there let the ICP slide the brick along its
+    # hidden length (4 mm off in two Table 2 trials of 0.5.0 whose plan was 1.2 mm off).
+    grasp_spread_precise_t_mm: tuple[float, float, float] = (0.89, 0.07, 1.91)
+    grasp_spread_precise_r_deg: tuple[float, float, float] = (0.01, 0.01, 0.03)
     rgba: tuple[float, float, float, float] = (0.62, 0.32, 0.86, 1.0)  # violet tinted silicone
     # The hub and post in the fingers' colour (printed or cast so): the colour classifier of
     # Algorithm 2 then masks the whole hand, as the paper's masks its soft hand, and a dark post on

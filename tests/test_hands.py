@@ -130,12 +130,13 @@ def test_soft_grasp_closes_on_the_side_faces_with_the_post_on_the_studs():
             assert lower > upper  # Bullet's "no limit"
         assert np.abs(rig.hand.joint_angles()).max() < 0.5
         assert np.abs(rig.hand.lateral_angles()).max() < 0.05
-        # The post meets the studs through its rubber feet, one contact point each (a flat foot
-        # made four per stud: half of all the hand's contact rows).
+        # The post's flat pad meets the stud tops, in up to four contact points per stud.
         post = [
             pt for pt in rig.client.getContactPoints(rig.body, rig.brick_id, rig.hand.post_link)
         ]
-        assert 1 <= len(post) <= len(SOFT_HAND.post_feet)
+        on_brick = [(invert(rig.X_WO()) @ np.r_[pt[6], 1.0])[:2] for pt in post]
+        studs = {tuple(np.floor(xy / BRICK.pitch)) for xy in on_brick}  # one cell per stud
+        assert len(studs) >= 1 and len(post) <= 4 * len(studs)
         assert sum(pt[9] for pt in post) > 0.05  # N: the post presses on the studs
     finally:
         rig.close()
