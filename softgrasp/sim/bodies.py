@@ -33,11 +33,13 @@ def link_pose(client, body: int, link: int) -> np.ndarray:
     """X_WL of ``link`` of multibody ``body`` (world frame, m): Bullet's forward kinematics of the
     body's present joint state.
 
-    Bullet's cached link frames are not what its forward kinematics computes from the same state
-    (up to 2.8 mm apart in a trial's fast moves), and this query rewrites them before the next step
-    reads them. So a query between steps perturbs the simulation at rounding level, enough to turn
-    a marginal grasp's outcome. ``RobotWorld`` therefore refreshes the frames after every step
-    (``refresh_link_frames``): a query then finds them current and changes nothing."""
+    After a step Bullet's cached link frames and velocities are not what its forward kinematics
+    computes from the same state (frames up to 5 mm apart in a trial's fast moves), and this query
+    rewrites them. The soft hand's ``contact.PatchTorsion`` reads the pads' spin from them before
+    the next step, so a query between steps changed the simulation at rounding level, enough to
+    turn a marginal grasp's outcome (the jaws' worlds, without it, were unaffected). ``RobotWorld``
+    therefore refreshes them after every step (``refresh_link_frames``): PatchTorsion reads current
+    spins, and a query finds the frames current and changes nothing."""
     s = client.getLinkState(body, link, computeForwardKinematics=True)
     return pose_from_pybullet(s[4], s[5])
 
