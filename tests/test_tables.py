@@ -3,7 +3,7 @@ import pytest
 
 from softgrasp.experiments.stats import wilson
 from softgrasp.experiments.tables import outcome_class, rates, table1, table2
-from softgrasp.viz.results import fig5
+from softgrasp.viz.results import fig5, plot_carry_drift_against_draw
 
 
 def test_wilson_interval_known_values():
@@ -71,3 +71,27 @@ def test_fig5_draws_one_square_per_trial():
     assert [len(ax.patches) for ax in fig.axes[:4]] == [50, 50, 50, 50]
     colours = {tuple(np.round(p.get_facecolor(), 3)) for p in fig.axes[3].patches}
     assert len(colours) == 3
+
+
+def test_carry_drift_against_draw_plots_each_carried_trial_at_its_draw():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    rows = [
+        {
+            "experiment": "noise",
+            "config": config,
+            "grasped": k != 0,
+            "noise_x_mm": -10.0 * k,
+            "noise_theta_deg": 15.0 * k,
+            "carry_drift_deg": np.nan if k == 1 else 0.5 * k,
+        }
+        for config in ("H", "HI", "S", "SI")
+        for k in range(4)
+    ]
+    fig = plot_carry_drift_against_draw(rows)
+    panels = fig.axes[:4]
+    assert [ax.get_title() for ax in panels] == [f"{c} (2 carried)" for c in ("H", "HI", "S", "SI")]
+    dots = panels[2].collections[0]
+    assert np.allclose(dots.get_offsets(), [[20.0, 1.0], [30.0, 1.5]])  # |x|, drift: k = 2, 3
+    assert np.allclose(dots.get_array(), [30.0, 45.0])  # |yaw| as the colour

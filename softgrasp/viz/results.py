@@ -275,6 +275,46 @@ def plot_carry_drift(rows: list[dict], experiment: str = "noise"):
     )
 
 
+def plot_carry_drift_against_draw(rows: list[dict], experiment: str = "noise", target_deg=2.0):
+    """Each grasped trial's carry drift (deg, log scale) against its noise draw, one panel per
+    configuration: the draw's offset along the brick, |x| (mm, the block frame of Eq. 1), across,
+    its yaw |theta| (deg) as the colour; a dotted line at ``target_deg``. Where the drift's tail
+    comes from."""
+    groups = by_config(rows, experiment)
+    fig, axes = plt.subplots(
+        1,
+        len(groups),
+        figsize=(3.3 * len(groups), 3.6),
+        sharey=True,
+        squeeze=False,
+        layout="constrained",
+    )
+    dots = None
+    for ax, (config, rs) in zip(axes[0], groups.items()):
+        held = [r for r in rs if r["grasped"] and np.isfinite(r.get("carry_drift_deg", np.nan))]
+        dots = ax.scatter(
+            [abs(r["noise_x_mm"]) for r in held],
+            np.maximum([r["carry_drift_deg"] for r in held], 1e-2),
+            c=[abs(r["noise_theta_deg"]) for r in held],
+            cmap="viridis",
+            vmin=0.0,
+            vmax=50.0,
+            s=24,
+            edgecolors="k",
+            linewidths=0.3,
+        )
+        ax.axhline(target_deg, color="grey", ls=":", lw=1)
+        ax.set_yscale("log")
+        ax.set_title(f"{config} ({len(held)} carried)")
+        ax.set_xlabel("|offset along the brick| [mm]")
+        ax.grid(alpha=0.3, which="both")
+    axes[0, 0].set_ylabel("carry drift [deg]")
+    if dots is not None:
+        fig.colorbar(dots, ax=axes[0].tolist(), label="|yaw of the draw| [deg]")
+    fig.suptitle(f"Carry drift against the pose noise of the draw ({experiment})")
+    return fig
+
+
 def capture_map_figure(rows, title: str = "Insertion capture map: in-hand pose known exactly"):
     """Per hand (configuration H: hard, S: soft) the capture map's rows: a square per (dx, dy)
     offset of the target from the lower brick (mm, its frame; dark = both bricks lifted together),
