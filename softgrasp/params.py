@@ -438,11 +438,12 @@ class SoftHandParams:
     # spinning_friction times the pad's normal force, elastic below it with
     # ``pad_torsion_stiffness``): without it a brick pinched on one point per side turned freely
     # about the pinch, 3.8 deg in a 46 deg wrist turn with the brick 20 mm off-centre and yawed
-    # 34 deg (0.07 deg with it, 0.09 deg under PGS; ``hand_validation.wrist_turn``). In the rare
+    # 34 deg (0.07 deg with it, 0.09 deg under PGS; ``hand_validation.wrist_turn``; on the post's
+    # bumpers of 0.11.0: on the flat pad that case turns 1.14 deg without it, 0.67 with). In the rare
     # fallback steps both act. The post keeps Bullet's alone: its pad meets each stud in up to four
-    # points, whose lateral friction resists twist. Grasps far off the brick's centre along its long
-    # axis (only one finger pair on it, |dy| > 35 mm) drop more often than under PGS
-    # (bench_hands --noise-only).
+    # points, whose lateral friction resists twist. On the bumpers, grasps far off the brick's centre
+    # along its long axis (only one finger pair on it, |dy| > 35 mm) dropped more often than under
+    # PGS; on the pad 48 of 50 noise draws hold (bench_hands --noise-only).
     # The MLCP also treats contacts as rigid: ``pad_stiffness`` and ``pad_damping_ratio`` act on the
     # normal only under PGS (a closed grasp's finger contacts penetrate 0.010 mm under the MLCP,
     # 0.111 mm under PGS at 200 iterations, for the same 1.6-1.7 N of grip), so the patch is the
