@@ -275,11 +275,13 @@ def plot_carry_drift(rows: list[dict], experiment: str = "noise"):
     )
 
 
-def plot_carry_drift_against_draw(rows: list[dict], experiment: str = "noise", target_deg=2.0):
+def plot_carry_drift_against_draw(
+    rows: list[dict], experiment: str = "noise", target_deg: float = 2.0
+):
     """Each grasped trial's carry drift (deg, log scale) against its noise draw, one panel per
-    configuration: the draw's offset along the brick, |x| (mm, the block frame of Eq. 1), across,
-    its yaw |theta| (deg) as the colour; a dotted line at ``target_deg``. Where the drift's tail
-    comes from."""
+    configuration: the draw's offset along the brick |x| (mm, the block frame of Eq. 1) on the
+    horizontal axis, its yaw |theta| (deg) as the colour, a dotted line at ``target_deg`` (deg).
+    Where the drift's tail comes from."""
     groups = by_config(rows, experiment)
     fig, axes = plt.subplots(
         1,
