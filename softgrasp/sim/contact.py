@@ -116,7 +116,8 @@ class PatchTorsion:
     (Euler, against that inertia shared among the body's pads), with the body's other loads taken
     from its spin's change over the last step, so that the torque is exact at rest under steady
     loads. Normal forces are the last step's; equal and opposite torques (world frame, N m) go to
-    the pad's link.
+    the pad's link. The pads' spins come from the body's cached link states, current only where
+    the caller refreshes them after each step (``RobotWorld.step``; ``bodies.link_pose``).
     """
 
     def __init__(
