@@ -466,13 +466,15 @@ class SoftHandParams:
     # brick frame (x along the brick), translation mm and rotation deg about x, y, z. Measured on the
     # floating-hand rig over the 48 of 50 draws it grasped and carried
     # (``experiments.hand_validation.grasp_spread``, printed by ``benchmarks/bench_hands.py``), with
-    # the post's flat pad (0.12.0; on the bumpers of 0.11.0: 43 draws, (16.7, 4.7, 2.4) mm and
-    # (3.2, 1.0, 0.15) deg). The pad keeps the brick from tilting about its length; the turn about z
-    # comes from one or two draws whose brick swivels by tens of degrees as the fingers close (90 % of
-    # the draws lie within 0.3 deg of the plan).
+    # the post's flat pad and the rig's link frames refreshed after every step, as the robot's world
+    # refreshes them (0.13.0; 0.12.0 read them stale: (20.6, 4.9, 1.6) mm, (0.06, 0.33, 3.3) deg; on
+    # the bumpers of 0.11.0: 43 draws, (16.7, 4.7, 2.4) mm and (3.2, 1.0, 0.15) deg). The pad keeps
+    # the brick from tilting about its length; the turn about z comes from one or two draws whose
+    # brick swivels by tens of degrees as the fingers close (90 % of the draws lie within 0.3 deg of
+    # the plan).
     # In-hand localization takes it as its prior (``perception.inhand.GraspPrior``).
-    grasp_spread_t_mm: tuple[float, float, float] = (20.6, 4.9, 1.6)
-    grasp_spread_r_deg: tuple[float, float, float] = (0.06, 0.33, 3.3)
+    grasp_spread_t_mm: tuple[float, float, float] = (20.7, 4.6, 1.6)
+    grasp_spread_r_deg: tuple[float, float, float] = (0.04, 0.42, 3.0)
     # The same when the plan is as good as Algorithm 1's (``GRASP_SPREAD_LEVELS_MM``: 1 mm, 1 deg),
     # 30 rig draws, all grasped (``benchmarks/bench_hands.py --noise-only --grasps 30 --sigma-t 1``).
     # The brick seats on the post 1.9 mm above the plan in every draw (the z entry), and keeps the
@@ -480,7 +482,7 @@ class SoftHandParams:
     # scale given; on the bumpers 0.09 about y). Algorithm 2's prior when the robot's belief is that
     # precise (the complete scenario): a wide prior there let the ICP slide the brick along its
     # hidden length (4 mm off in two Table 2 trials of 0.5.0 whose plan was 1.2 mm off).
-    grasp_spread_precise_t_mm: tuple[float, float, float] = (0.89, 0.07, 1.91)
+    grasp_spread_precise_t_mm: tuple[float, float, float] = (0.88, 0.07, 1.91)
     grasp_spread_precise_r_deg: tuple[float, float, float] = (0.01, 0.01, 0.03)
     rgba: tuple[float, float, float, float] = (0.62, 0.32, 0.86, 1.0)  # violet tinted silicone
     # The hub and post in the fingers' colour (printed or cast so): the colour classifier of

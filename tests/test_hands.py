@@ -161,6 +161,32 @@ def test_held_brick_does_not_creep_in_the_hand_at_the_hands_solver_settings():
         rig.close()
 
 
+def test_reading_the_hand_rigs_true_tool_pose_between_steps_leaves_the_carry_as_it_is():
+    """The rig refreshes the hand's link frames after every step, as the robot's world does: a
+    carry read after every step ends bit for bit where it ends unread (``bodies.link_pose``)."""
+    from softgrasp.sim.hand_rig import Rig, carry, grasp
+
+    def carried(watched: bool) -> np.ndarray:
+        rig = Rig("soft", brick_xy_yaw=(0.012, -0.003, np.radians(8.0)))  # off the hand's axis
+        try:
+            assert grasp(rig, lift=0.03)
+            if watched:
+                step = rig.step
+
+                def step_and_read(n: int = 1, each=None) -> None:
+                    for _ in range(n):
+                        step(1, each)
+                        rig.true_tool_pose()
+
+                rig.step = step_and_read
+            carry(rig, distance=0.1, speed=0.3, accel=1.5, descend=0.01)
+            return rig.X_EO()
+        finally:
+            rig.close()
+
+    assert np.array_equal(carried(False), carried(True))
+
+
 def test_hard_gripper_fingers_close_together_at_their_speed_until_they_meet(hard_world):
     world = hard_world
     assert (HARD_GRIPPER.closed_gap, HARD_GRIPPER.open_span) == pytest.approx(

@@ -24,7 +24,14 @@ from scipy.spatial.transform import Rotation
 from ..geometry import invert, rot_z, se3
 from ..models import brick_model
 from ..params import BRICK, TABLE
-from .bodies import create_brick, create_table, link_pose, pose_from_pybullet, pose_to_pybullet
+from .bodies import (
+    create_brick,
+    create_table,
+    link_pose,
+    pose_from_pybullet,
+    pose_to_pybullet,
+    refresh_link_frames,
+)
 from .hands import configure_physics, hand_class, urdf_frame_link
 from .scene import connect, quiet_native_output
 
@@ -145,13 +152,17 @@ class Rig:
         self.client.changeConstraint(self.cid, pos, quat, maxForce=2000)
 
     def step(self, n: int = 1, each=None) -> None:
+        """Advance n physics steps: the hand's controller and ``each()`` before each, the hand's
+        link frames refreshed after it, as ``RobotWorld.step`` does (``bodies.link_pose``)."""
         t = time.process_time()
         before, dt, sim = self.hand.before_step, self.dt, self.client.stepSimulation
+        client, body, link = self.client, self.body, self.tool_link
         for _ in range(n):
             before(dt)
             if each is not None:
                 each()
             sim()
+            refresh_link_frames(client, body, link)
         spent = time.process_time() - t
         self.cpu += spent
         self.steps += n
