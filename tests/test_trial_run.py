@@ -85,32 +85,53 @@ def test_configurations_differ_only_in_hand_and_in_hand_localization():
     assert check_noise(None) is None and check_noise([1, 2, 3]) == (1.0, 2.0, 3.0)
 
 
-def test_carry_drift_ends_at_the_first_touch_and_the_yield_at_the_guard_stop():
+def test_carry_drift_ends_in_free_air_before_the_first_touch_and_the_yield_at_the_guard_stop(
+    monkeypatch,
+):
+    """The drift ends at the guard's last check that found the lower brick untouched (a hard touch
+    turns a softly held brick by degrees within the checks' few milliseconds); the yield runs from
+    there to where the guarded descent stopped."""
+    import softgrasp.trial.run as trial_run
     from softgrasp.geometry import pose_error
 
-    seen, order = {}, []
+    seen, order, checks = {}, [], []  # checks: (touching, X_EO) at every guard check
+
+    def X_EO(world):
+        return np.linalg.inv(world.arm.true_tool_pose()) @ world.X_WO(seen["block"])
 
     def watch(stage, world):
         if stage == "hold":  # the picked block is the left one (larger y) until it is carried
             seen["block"] = max(world.blocks, key=lambda b: world.X_WO(b)[1, 3])
             seen["lower"] = next(b for b in world.blocks if b is not seen["block"])
+            seen["world"] = world
         if stage in ("hold", "touch", "contact"):
             order.append(stage)
-            X_WO = world.X_WO(seen["block"])
-            seen[stage] = np.linalg.inv(world.arm.true_tool_pose()) @ X_WO
+            seen[stage] = X_EO(world)
         if stage == "touch":  # the lower brick touches something besides the table
             others = {pt[2] for pt in world.client.getContactPoints(bodyA=seen["lower"].body)}
             seen["touched"] = others - {world.table}
             seen["robot"] = world.arm.body
 
+    touches = trial_run.touches_besides
+
+    def touches_watched(client, body, ignore):
+        touching = touches(client, body, ignore)
+        checks.append((touching, X_EO(seen["world"])))
+        return touching
+
+    monkeypatch.setattr(trial_run, "touches_besides", touches_watched)
     r = run_trial("H", 0, "noise", None, on_stage=watch)
     assert r.grasped and order == ["hold", "touch", "contact"]
     assert seen["touched"] and seen["touched"] <= {seen["block"].body, seen["robot"]}
-    drift = pose_error(seen["touch"], seen["hold"])
+    touched = [t for t, _ in checks]
+    assert len(checks) > 10 and touched[-1] and not any(touched[:-1])  # checked until the touch
+    in_free_air = checks[-2][1]
+    drift = pose_error(in_free_air, seen["hold"])
     assert r.carry_drift["mm"] == pytest.approx(drift.mm, abs=1e-3)
     assert r.carry_drift["deg"] == pytest.approx(drift.deg, abs=1e-3)
-    yielded = pose_error(seen["contact"], seen["touch"])
+    yielded = pose_error(seen["contact"], in_free_air)
     assert r.contact_yield["mm"] == pytest.approx(yielded.mm, abs=1e-3)
+    assert r.contact_yield["deg"] == pytest.approx(yielded.deg, abs=1e-3)
     assert r.carry_drift["mm"] < 5.0 and r.carry_drift["deg"] < 5.0  # the jaws hold the brick
     assert r.lower_moved["mm"] < 0.05  # nothing touched the other brick
     missed = run_trial("H", 0, "noise", (0.0, 120.0, 0.0))

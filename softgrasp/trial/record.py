@@ -26,8 +26,9 @@ class TrialRecord:
     own (``trial.grasp.GRASP_OUTCOMES``, None before a grasp ran); in-hand errors are before (FK x
     planned grasp) and after in-hand localization; ``carry_drift`` how far the brick's true pose in
     the hand (X_EO) moved from the in-hand frame (HI, SI) or the grasp's end (H, S) to the
-    insertion's first contact with the lower brick; ``contact_yield`` how far it moved from there to
-    where the guarded descent stopped (the hand yielding to the push); ``lower_moved`` how far the other brick, the one to insert on, moved
+    insertion's first contact with the lower brick (its last pose in free air, at the guard's last
+    check before the contact); ``contact_yield`` how far it moved from there to where the guarded
+    descent stopped (the touch, and the hand yielding to the push); ``lower_moved`` how far the other brick, the one to insert on, moved
     on the table from the scene to the end of the carry, before the insertion touches it (the hand
     knocked it: the robot's belief of it is stale); ``stack_offset_mm`` is how far from X_bar_1^0 an
     assembled upper brick sits; ``final_X_WO`` the bricks' true final poses (determinism checks);

@@ -316,6 +316,7 @@ class _AfterGrasp:
         def watch(stage, w):
             if stage == "carry":  # above the lower brick, before the insertion touches it
                 seen["X_W_lower"] = w.X_WO(lower)
+                seen["X_EO_untouched"] = true_X_EO()
             if stage == "contact":  # where the guard stopped (the first touch, if nothing touched)
                 seen["X_EO_stop"] = true_X_EO()
                 seen.setdefault("X_EO", seen["X_EO_stop"])
@@ -324,11 +325,18 @@ class _AfterGrasp:
 
         def first_touch():
             """The insertion's first contact: the lower brick touches something besides the table
-            (the held brick, or the hand), before the guard's force builds up."""
-            if "X_EO" not in seen and touches_besides(world.client, lower.body, world.table):
-                seen["X_EO"] = true_X_EO()
+            (the held brick, or the hand). The guard checks every few steps, and a hard touch turns
+            a softly held brick by degrees within them, so the brick's pose in the hand at the
+            first contact is taken at the last check that found no touch (the brick in free air,
+            a few milliseconds earlier)."""
+            if "X_EO" in seen:
+                return
+            if touches_besides(world.client, lower.body, world.table):
+                seen["X_EO"] = seen["X_EO_untouched"]
                 if self.on_stage is not None:
                     self.on_stage("touch", world)
+            else:
+                seen["X_EO_untouched"] = true_X_EO()
 
         reachable, t_insert = insert(world, X_EO, self.X_other, p, watch, first_touch)
         if "X_EO" in seen:
