@@ -38,8 +38,9 @@ def link_pose(client, body: int, link: int) -> np.ndarray:
     rewrites them. The soft hand's ``contact.PatchTorsion`` reads the pads' spin from them before
     the next step, so a query between steps changed the simulation at rounding level, enough to
     turn a marginal grasp's outcome (the jaws' worlds, without it, were unaffected). ``RobotWorld``
-    and the hand rig (``hand_rig.Rig``) therefore refresh them after every step (``refresh_link_frames``): PatchTorsion reads current
-    spins, and a query finds the frames current and changes nothing."""
+    and the hand rig (``hand_rig.Rig``) therefore refresh them after every step
+    (``refresh_link_frames``): PatchTorsion reads current spins, and a query finds the frames
+    current and changes nothing."""
     s = client.getLinkState(body, link, computeForwardKinematics=True)
     return pose_from_pybullet(s[4], s[5])
 

@@ -28,11 +28,12 @@ class TrialRecord:
     the hand (X_EO) moved from the in-hand frame (HI, SI) or the grasp's end (H, S) to the
     insertion's first contact with the lower brick (its last pose in free air, at the guard's last
     check before the contact); ``contact_yield`` how far it moved from there to where the guarded
-    descent stopped (the touch, and the hand yielding to the push); ``lower_moved`` how far the other brick, the one to insert on, moved
-    on the table from the scene to the end of the carry, before the insertion touches it (the hand
-    knocked it: the robot's belief of it is stale); ``stack_offset_mm`` is how far from X_bar_1^0 an
-    assembled upper brick sits; ``final_X_WO`` the bricks' true final poses (determinism checks);
-    ``timings_ms`` per stage, ``total`` covering them all."""
+    descent stopped (the touch, and the hand yielding to the push); ``lower_moved`` how far the
+    other brick, the one to insert on, moved on the table from the scene to the end of the carry,
+    before the insertion touches it (the hand knocked it: the robot's belief of it is stale);
+    ``stack_offset_mm`` is how far from X_bar_1^0 an assembled upper brick sits; ``final_X_WO`` the
+    bricks' true final poses (determinism checks); ``timings_ms`` per stage, ``total`` covering them
+    all."""
 
     config: str
     seed: int
