@@ -117,7 +117,8 @@ class PatchTorsion:
     from its spin's change over the last step, so that the torque is exact at rest under steady
     loads. Normal forces are the last step's; equal and opposite torques (world frame, N m) go to
     the pad's link. The pads' spins come from the body's cached link states, current only where
-    the caller refreshes them after each step (``RobotWorld.step``; ``bodies.link_pose``).
+    the caller refreshes them after each step (``RobotWorld.step`` and ``hand_rig.Rig.step`` do;
+    ``bodies.link_pose``).
     """
 
     def __init__(
