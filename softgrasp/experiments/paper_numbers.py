@@ -30,6 +30,7 @@ REPEATABILITY = {
     "left": {"translation_std_mm": (0.14, 0.46, 0.28), "angle_std_deg": 0.26},
     "right": {"translation_std_mm": (0.18, 0.38, 0.20), "angle_std_deg": 0.17},
 }
+REPEATABILITY_LOCALIZATIONS = 100
 
 #: Sec. 3.1: the noise of the pose-noise experiment.
 NOISE_SIGMA_T_MM = 20.0
