@@ -11,8 +11,15 @@ import numpy as np
 import pytest
 import runner_fixtures as fx
 
-from softgrasp import __version__
-from softgrasp.experiments.runner import COLUMNS, ResultsError, ResultsFile, TrialSpec, run_trials
+from softgrasp.experiments.provenance import provenance
+from softgrasp.experiments.runner import (
+    COLUMNS,
+    LOCAL_CLUSTER,
+    ResultsError,
+    ResultsFile,
+    TrialSpec,
+    run_trials,
+)
 
 HERE = Path(__file__).parent
 
@@ -48,7 +55,7 @@ def test_rows_are_written_sorted_and_a_rerun_skips_them(tmp_path):
     assert [(r["config"], r["trial"]) for r in rows] == sorted(
         (r["config"], r["trial"]) for r in rows
     )
-    assert all(r["version"] == __version__ for r in rows)
+    assert all(r["version"] == provenance() for r in rows)
     assert np.isnan(rows[0]["inhand_after_mm"])  # H has no in-hand localization
     header = path.read_text().splitlines()[0].split(",")
     assert tuple(header) == COLUMNS
@@ -70,10 +77,30 @@ def test_serial_parallel_and_dask_write_identical_rows(tmp_path, monkeypatch):
             scheduler=cluster.scheduler_address,
             progress=False,
         )
+    run_trials(
+        specs(),
+        fx.seeded_trial,
+        ResultsFile(tmp_path / "d.csv"),
+        workers=2,
+        scheduler=LOCAL_CLUSTER,
+        progress=False,
+    )
     a = stable(ResultsFile(tmp_path / "a.csv").rows)
     assert a == stable(sorted(serial, key=lambda r: (r["config"], r["trial"])))
     assert a == stable(ResultsFile(tmp_path / "b.csv").rows)
     assert a == stable(ResultsFile(tmp_path / "c.csv").rows)
+    assert a == stable(ResultsFile(tmp_path / "d.csv").rows)
+    # byte for byte but for the one column that varies between runs
+    dropped = [
+        [",".join(v for k, v in zip(COLUMNS, line.split(",")) if k != "time_ms")]
+        for line in (tmp_path / "a.csv").read_text().splitlines()
+    ]
+    for other in ("b.csv", "c.csv", "d.csv"):
+        lines = (tmp_path / other).read_text().splitlines()
+        assert [
+            [",".join(v for k, v in zip(COLUMNS, line.split(",")) if k != "time_ms")]
+            for line in lines
+        ] == dropped
 
 
 def test_a_killed_run_resumes_without_loss_or_duplicates(tmp_path):
@@ -121,13 +148,6 @@ def test_foreign_and_malformed_files_are_refused_untouched(tmp_path):
     good = tmp_path / "good.csv"
     run_trials(specs(2, ("H",)), fx.seeded_trial, ResultsFile(good), progress=False)
     lines = good.read_text().splitlines()
-
-    foreign = tmp_path / "foreign.csv"
-    foreign.write_text("\n".join([lines[0], lines[1].replace(__version__, "0.0.1")]) + "\n")
-    before = foreign.read_bytes()
-    with pytest.raises(ResultsError, match="line 2: row written by softgrasp 0.0.1"):
-        ResultsFile(foreign)
-    assert foreign.read_bytes() == before
 
     short = tmp_path / "short.csv"
     short.write_text(lines[0] + "\nnoise,H,0\n")
@@ -226,3 +246,26 @@ def test_pairs_that_share_a_grasp_run_as_one_unit_and_write_the_same_rows(tmp_pa
         specs(4, ("H", "HI")), fx.seeded_trial, half, progress=False, branched_fn=fx.seeded_branched
     )
     assert sorted(r["config"] for r in rest) == ["HI"] * 4  # a partner already stored runs alone
+
+
+def test_rows_of_other_code_rerun_and_are_replaced_while_rows_of_this_code_are_kept(tmp_path):
+    path = tmp_path / "noise.csv"
+    run_trials(specs(3, ("H",)), fx.seeded_trial, ResultsFile(path), progress=False)
+    lines = path.read_text().splitlines()
+    # trial 1's row as an older checkout would have written it: another version, another outcome
+    old = lines[2].replace(provenance(), "0.0.1+000000000000").replace(",grasp_only,", ",failure,")
+    assert old != lines[2]
+    path.write_text("\n".join([lines[0], lines[1], old, lines[3]]) + "\n")
+    stored = ResultsFile(path)
+    assert stored.stale() == {("noise", "H", 1)}
+    assert stored.done() == {("noise", "H", 0), ("noise", "H", 2)}
+    added = run_trials(specs(3, ("H",)), fx.seeded_trial, stored, progress=False)
+    assert [r["trial"] for r in added] == [1]
+    rows = ResultsFile(path).rows
+    assert [r["trial"] for r in rows] == [0, 1, 2]
+    assert all(r["version"] == provenance() for r in rows)
+    assert stable(rows) == stable(
+        run_trials(
+            specs(3, ("H",)), fx.seeded_trial, ResultsFile(tmp_path / "b.csv"), progress=False
+        )
+    )

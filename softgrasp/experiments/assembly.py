@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import InputError
 from ..geometry import sample_planar_noise
 from ..io import write_json
 from ..params import ASSEMBLY, AssemblyParams
@@ -31,6 +32,7 @@ from ..trial.branch import can_fork
 from ..trial.configs import CONFIGS, check_config
 from ..trial.record import TrialRecord
 from ..trial.run import run_trial, run_trial_branched
+from .repeatability import mean_poses
 from .runner import ResultsFile, TrialSpec, run_trials
 
 NOISE_SERIES_FILE = "noise_series.json"
@@ -67,7 +69,7 @@ def _saved(path: Path, settings: dict, make, what: str) -> dict:
         write_json(path, {**settings, **make()})
     data = json.loads(path.read_text())
     if any(data.get(k) != v for k, v in settings.items()):
-        raise ValueError(
+        raise InputError(
             f"{path} holds a {what} made with other settings "
             f"({ {k: data.get(k) for k in settings} }, expected {settings}): move it away"
         )
@@ -171,7 +173,7 @@ def _trials(trials: int | None, full: int) -> int:
     if trials is None:
         return full
     if trials < 1:
-        raise ValueError(f"--trials must be at least 1, got {trials}")
+        raise InputError(f"--trials must be at least 1, got {trials}")
     return min(int(trials), full) if full else int(trials)
 
 
@@ -253,8 +255,10 @@ def run_experiment(
     returns the ResultsFile and the trials per second of the trials run now."""
     builders = {"noise": noise_specs, "complete": complete_specs, "sweep": sweep_specs}
     if name not in builders:
-        raise ValueError(f"unknown experiment {name!r}: choose one of {', '.join(builders)}")
+        raise InputError(f"unknown experiment {name!r}: choose one of {', '.join(builders)}")
     specs = builders[name](configs, trials)
+    if SCENARIO[name] == "noise":
+        mean_poses()  # (re)computed here once, not by every worker
     return run_experiment_specs(
         specs, run_spec, results_file(name, path), workers, scheduler, progress, run_spec_branched
     )

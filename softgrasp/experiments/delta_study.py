@@ -26,13 +26,13 @@ from pathlib import Path
 import numpy as np
 from tqdm.auto import tqdm
 
-from .. import __version__
 from ..io import write_json
 from ..models import load_model
 from ..paths import results_dir
 from ..perception.icp import in_plane_starts, prepare
 from ..perception.pregrasp import DEFAULT_MIN_LIKELIHOOD, DEFAULT_STEP_DEG, localize
 from ..sim.scene import render_seeded_frames
+from .provenance import provenance
 from .scoring import match_to_truth
 from .stats import wilson
 
@@ -86,7 +86,7 @@ class DeltaStudyParams:
             "default_step_deg": float(DEFAULT_STEP_DEG),
             "min_likelihood": DEFAULT_MIN_LIKELIHOOD,
             "camera_pose": "simulator X_WC",
-            "version": __version__,
+            "version": provenance(),
             "format": STUDY_FORMAT,
         }
 

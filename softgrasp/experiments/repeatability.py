@@ -42,6 +42,7 @@ from ..perception.icp import prepare
 from ..perception.pregrasp import DEFAULT_STEP_DEG, localize
 from ..sim.scene import TabletopScene
 from ..trial.world import noise_scene_poses
+from .provenance import provenance
 
 MEAN_POSES_FILE = "noise_mean_poses.json"
 
@@ -126,14 +127,16 @@ def compute_mean_poses(n: int | None = None, p: AssemblyParams = ASSEMBLY, X_WC=
         "sensor_seeds": [p.repeat_seed, p.repeat_seed + n - 1],
         "blocks": blocks,
         "seconds": round(time.perf_counter() - t0, 1),
+        "provenance": provenance(),
     }
 
 
 def mean_poses(path: Path | None = None, p: AssemblyParams = ASSEMBLY) -> list[np.ndarray]:
     """The mean pre-grasp poses (left, right) of the noise scenario from ``path`` (default
-    ``data/results/noise_mean_poses.json``), computed and saved first if the file is missing."""
+    ``data/results/noise_mean_poses.json``), computed and saved first if the file is missing or
+    was computed by other code (its ``provenance``)."""
     path = mean_poses_path() if path is None else Path(path)
-    if not path.exists():
+    if not path.exists() or json.loads(path.read_text()).get("provenance") != provenance():
         write_json(path, compute_mean_poses(p=p))
     data = json.loads(path.read_text())
     placed = np.asarray(data.get("placement", []), dtype=float)

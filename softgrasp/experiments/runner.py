@@ -2,9 +2,12 @@
 
 Every trial is a ``TrialSpec``; a trial function maps it to a ``trial.record.TrialRecord``.
 Rows are written as soon as a trial ends (the whole file is rewritten to a temporary file and
-renamed over the old one, so a kill never leaves half a row), kept sorted by (experiment, config, trial) so serial, parallel and Dask runs write the
-same file, and a rerun skips the trials already in the file. Trials run in this process,
-in local worker processes, or on a Dask cluster; a trial's outcome depends only on its spec.
+renamed over the old one, so a kill never leaves half a row), kept sorted by (experiment, config,
+trial) so serial, parallel and Dask runs write the same file. Every row records the provenance of
+the code that ran it (``provenance.provenance()``, version and fingerprint): a rerun skips the trials
+whose rows are of this code and reruns the stale ones, replacing their rows. Trials run in this
+process, in local worker processes, or on a Dask cluster (an existing scheduler, or a local cluster
+started for the run); a trial's outcome depends only on its spec.
 An experiment may add columns of its own (``TrialSpec.extra``, ``ResultsFile(columns=...)``),
 e.g. the noise level of a sweep; they stand after ``seed``.
 
@@ -31,12 +34,13 @@ from pathlib import Path
 
 from tqdm.auto import tqdm
 
-from .. import __version__
+from ..errors import InputError
 from ..trial.configs import check_config
 from ..trial.record import TrialRecord
+from .provenance import provenance
 
 
-class ResultsError(ValueError):
+class ResultsError(InputError):
     """A results file or a run request that cannot be used as it is."""
 
 
@@ -57,7 +61,8 @@ class TrialSpec:
         return (self.experiment, self.config, self.trial)
 
 
-#: Columns of a results file, in order; ``time_ms`` is the only one that varies between runs.
+#: Columns of a results file, in order; ``time_ms`` is the only one that varies between runs, and
+#: ``version`` holds the provenance (``VERSION+FINGERPRINT``) of the code that ran the row.
 COLUMNS = (
     "experiment",
     "config",
@@ -109,7 +114,7 @@ def row_from_result(spec: TrialSpec, record: TrialRecord, time_ms: float) -> dic
         "noise_theta_deg": float(nt),
         **record.csv_fields(),
         "time_ms": float(time_ms),
-        "version": __version__,
+        "version": provenance(),
         **{k: float(v) for k, v in spec.extra},
     }
 
@@ -125,6 +130,10 @@ def _parse(row: dict[str, str], columns: tuple[str, ...], where: str) -> dict:
     return out
 
 
+def _key(row: dict) -> tuple[str, str, int]:
+    return (row["experiment"], row["config"], row["trial"])
+
+
 def _format(value) -> str:
     if isinstance(value, float):
         return "nan" if math.isnan(value) else repr(value)
@@ -133,12 +142,16 @@ def _format(value) -> str:
 
 class ResultsFile:
     """The rows of one CSV results file; ``add`` writes the file atomically. ``extra`` names the
-    experiment's own columns (see ``columns_with``); a file with other columns is refused."""
+    experiment's own columns (see ``columns_with``); a file with other columns is refused.
+    ``rows`` holds every stored row; those whose ``version`` is not ``current`` (default: this
+    checkout's ``provenance()``) are stale: ``done`` leaves them out, so they run again, and
+    ``add`` replaces them."""
 
-    def __init__(self, path: str | Path, extra: Iterable[str] = ()):
+    def __init__(self, path: str | Path, extra: Iterable[str] = (), current: str | None = None):
         self.path = Path(path)
         self.extra = tuple(extra)
         self.columns = columns_with(self.extra)
+        self.current = provenance() if current is None else current
         self.rows: list[dict] = self._load()
 
     def _load(self) -> list[dict]:
@@ -156,22 +169,23 @@ class ResultsFile:
                 where = f"{self.path}, line {line}"
                 if None in row or any(v is None for v in row.values()):
                     raise ResultsError(f"{where}: malformed row (wrong number of fields)")
-                parsed = _parse(row, self.columns, where)
-                if parsed["version"] != __version__:
-                    raise ResultsError(
-                        f"{where}: row written by softgrasp {parsed['version']}, this is "
-                        f"{__version__}; its outcomes may differ: move the file away to rerun"
-                    )
-                rows.append(parsed)
-        keys = [(r["experiment"], r["config"], r["trial"]) for r in rows]
+                rows.append(_parse(row, self.columns, where))
+        keys = [_key(r) for r in rows]
         if len(set(keys)) != len(keys):
             raise ResultsError(f"{self.path}: the same trial appears twice")
         return rows
 
     def done(self) -> set[tuple[str, str, int]]:
-        return {(r["experiment"], r["config"], r["trial"]) for r in self.rows}
+        """The keys (experiment, config, trial) of the rows of this code (not stale)."""
+        return {_key(r) for r in self.rows if r["version"] == self.current}
+
+    def stale(self) -> set[tuple[str, str, int]]:
+        """The keys of the rows of other code (another version or fingerprint)."""
+        return {_key(r) for r in self.rows if r["version"] != self.current}
 
     def add(self, row: dict) -> None:
+        """Store ``row``, replacing a stored row of the same trial, and rewrite the file."""
+        self.rows = [r for r in self.rows if _key(r) != _key(row)]
         self.rows.append(row)
         self.rows.sort(key=lambda r: (r["experiment"], r["config"], r["trial"]))
         buf = io.StringIO()
@@ -237,17 +251,35 @@ def branch_units(specs: list[TrialSpec]) -> list[tuple[TrialSpec, ...]]:
     return units
 
 
-def _connect_scheduler(address: str):
+#: ``scheduler`` value that starts a Dask LocalCluster of ``workers`` processes for the run.
+LOCAL_CLUSTER = "local"
+
+
+def _connect_scheduler(address: str, workers: int):
+    """A Dask client of the scheduler at ``address``, or of a LocalCluster of ``workers``
+    single-threaded processes when ``address`` is ``LOCAL_CLUSTER``; with the cluster to close."""
     try:  # optional: only a Dask run needs it
-        from distributed import Client
+        from distributed import Client, LocalCluster
     except ImportError:
         raise ResultsError("--scheduler needs dask.distributed (pip install distributed)") from None
+    if address == LOCAL_CLUSTER:
+        cluster = LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        )
+        return Client(cluster), cluster
     try:
-        return Client(address, timeout="10s")
+        return Client(address, timeout="10s"), None
     except (OSError, TimeoutError) as e:
         raise ResultsError(
             f"the Dask scheduler at {address} does not answer ({e.__class__.__name__})"
         ) from None
+
+
+def _unit_cost(unit: tuple[TrialSpec, ...]) -> tuple:
+    """A sort key, largest first, of a work unit's expected run time: pairs before single trials,
+    the soft hand's (about 3x the jaws' steps' cost) before the jaws', complete before noise."""
+    hand = check_config(unit[0].config)[0]
+    return (len(unit), hand == "soft", unit[0].experiment == "complete")
 
 
 def _stale(spec: TrialSpec, row: dict) -> str | None:
@@ -276,12 +308,15 @@ def run_trials(
     """Run the trials of ``specs`` not yet in ``results``, writing each row as it finishes.
 
     ``trial_fn`` must be a module-level function (it is pickled to the workers). Serial when
-    ``workers`` is 1 and no ``scheduler`` is given; else local processes or a Dask cluster.
+    ``workers`` is 1 and no ``scheduler`` is given; else ``workers`` local processes, or the Dask
+    cluster at ``scheduler`` (``LOCAL_CLUSTER``: a local one of ``workers`` processes). Parallel
+    runs start the longest work units first (``_unit_cost``), so that no worker waits at the end.
     ``branched_fn`` (module level too), if given, runs the pairs of ``branch_units`` from one
     grasp: (spec with in-hand localization, spec without) to their two records.
     Returns the rows added. A trial that raises stops the run after the rows already written.
-    A stored row whose seed, noise or extra columns differ from its spec's (the experiment's
-    settings changed since it ran) is refused before anything runs, the file untouched.
+    Stale rows (of other code, ``ResultsFile.stale``) rerun and are replaced. A stored row of this
+    code whose seed, noise or extra columns differ from its spec's (the experiment's settings changed
+    since it ran) is refused before anything runs, the file untouched.
     """
     if workers < 1:
         raise ResultsError(f"--workers must be at least 1, got {workers}")
@@ -292,7 +327,8 @@ def run_trials(
                 f"trial {s.key} carries the columns {[k for k, _ in s.extra]}, "
                 f"{results.path} has {list(results.extra)}"
             )
-    stored = {(r["experiment"], r["config"], r["trial"]): r for r in results.rows}
+    done = results.done()
+    stored = {_key(r): r for r in results.rows if _key(r) in done}
     for s in specs:
         why = _stale(s, stored[s.key]) if s.key in stored else None
         if why:
@@ -300,13 +336,14 @@ def run_trials(
                 f"{results.path}: trial {s.key} was run with other settings ({why}); "
                 f"move the file away to rerun"
             )
-    done = set(stored)
     todo = [s for s in specs if s.key not in done]
     if len({s.key for s in todo}) != len(todo):
         raise ResultsError("the same trial is requested twice")
     added: list[dict] = []
     bar = tqdm(total=len(todo), disable=not progress or not todo, unit="trial", smoothing=0.1)
     units = branch_units(todo) if branched_fn is not None else [(s,) for s in todo]
+    if scheduler is not None or workers > 1:
+        units.sort(key=_unit_cost, reverse=True)  # stable: equal costs keep their order
 
     def record(done_unit):
         for spec, result, ms in done_unit:
@@ -319,7 +356,7 @@ def run_trials(
         if scheduler is not None:
             from distributed import as_completed  # optional: only a Dask run needs it
 
-            client = _connect_scheduler(scheduler)
+            client, cluster = _connect_scheduler(scheduler, workers)
             try:
                 futures = [
                     client.submit(_timed_unit, trial_fn, branched_fn, u, pure=False) for u in units
@@ -328,6 +365,8 @@ def run_trials(
                     record(fut.result())
             finally:
                 client.close()
+                if cluster is not None:
+                    cluster.close()
         elif workers == 1 or len(units) <= 1:
             for u in units:
                 record(_timed_unit(trial_fn, branched_fn, u))
