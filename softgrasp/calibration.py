@@ -19,6 +19,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .camera import RgbdCamera
+from .errors import InputError
 from .geometry import invert, is_rigid, rot_z, se3, transform_points
 from .io import write_json
 from .paths import data_dir
@@ -235,16 +236,16 @@ def load_calibration(path: str | Path | None = None) -> np.ndarray:
             f"softgrasp.calibration.run_calibration)"
         ) from None
     except json.JSONDecodeError as e:
-        raise ValueError(f"calibration file {path} is not valid JSON: {e}") from None
+        raise InputError(f"calibration file {path} is not valid JSON: {e}") from None
     if not isinstance(data, dict) or "X_WC" not in data:
-        raise ValueError(f"calibration file {path} has no 'X_WC' field")
+        raise InputError(f"calibration file {path} has no 'X_WC' field")
     try:
         X_WC = np.asarray(data["X_WC"], dtype=float)
         rigid = is_rigid(X_WC, tol=1e-4)
     except (TypeError, ValueError):
         rigid = False
     if not rigid:
-        raise ValueError(
+        raise InputError(
             f"calibration file {path}: X_WC must be a 4x4 rigid transform (nested list)"
         )
     return X_WC

@@ -18,10 +18,11 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from .errors import InputError
 from .geometry import invert, is_rigid
 
 
-class FrameError(ValueError):
+class FrameError(InputError):
     """A frame on disk is missing something or holds something malformed."""
 
 

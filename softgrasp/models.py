@@ -16,6 +16,7 @@ import manifold3d as m3
 import numpy as np
 import open3d as o3d
 
+from .errors import InputError
 from .geometry import rot_z, se3
 from .params import BRICK, BrickDims
 
@@ -174,7 +175,7 @@ def load_model(name_or_path: str | Path, scale: float = 1.0) -> Model:
     result's extent is not a plausible tabletop object size in metres.
     """
     if not scale > 0:
-        raise ValueError(f"model scale must be positive, got {scale}")
+        raise InputError(f"model scale must be positive, got {scale}")
     key = str(name_or_path)
     if key in BUILTIN_MODELS:
         model = BUILTIN_MODELS[key]()
@@ -201,13 +202,13 @@ def _load_mesh_file(path: Path) -> Model:
             f"({', '.join(BUILTIN_MODELS)}) nor an existing mesh file"
         )
     if path.suffix.lower() not in {".ply", ".obj", ".stl", ".off", ".gltf", ".glb"}:
-        raise ValueError(
+        raise InputError(
             f"model file {path} has unsupported extension {path.suffix!r} "
             f"(use PLY, OBJ, STL, OFF or glTF)"
         )
     mesh = o3d.io.read_triangle_mesh(str(path))
     if len(mesh.triangles) == 0:
-        raise ValueError(f"model file {path} holds no triangles (not a mesh, or unreadable)")
+        raise InputError(f"model file {path} holds no triangles (not a mesh, or unreadable)")
     return Model(
         path.stem,
         np.asarray(mesh.vertices, dtype=float),

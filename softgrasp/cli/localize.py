@@ -11,6 +11,8 @@ import time
 import warnings
 from pathlib import Path
 
+from ..errors import InputError
+
 
 def add_parser(sub) -> None:
     from ..perception.pregrasp import DEFAULT_MIN_LIKELIHOOD, DEFAULT_STEP_DEG
@@ -104,7 +106,7 @@ def run(args) -> int:
     from ..perception.pregrasp import localize
 
     if not 0 <= args.min_likelihood <= 1:
-        raise ValueError(f"--min-likelihood must be in [0, 1], got {args.min_likelihood}")
+        raise InputError(f"--min-likelihood must be in [0, 1], got {args.min_likelihood}")
     t0 = time.perf_counter()
     frame = load_frame(args.dir)
     if args.calibration is not None:

@@ -7,6 +7,8 @@ from __future__ import annotations
 import argparse
 import math
 
+from ..errors import InputError
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
@@ -71,9 +73,9 @@ def run(args) -> int:
     from ..trial.run import run_trial
 
     if args.config not in CONFIGS:
-        raise ValueError(f"unknown --config {args.config!r}: choose one of {', '.join(CONFIGS)}")
+        raise InputError(f"unknown --config {args.config!r}: choose one of {', '.join(CONFIGS)}")
     if args.scenario not in SCENARIOS:
-        raise ValueError(
+        raise InputError(
             f"unknown --scenario {args.scenario!r}: choose one of {', '.join(SCENARIOS)}"
         )
     record = run_trial(

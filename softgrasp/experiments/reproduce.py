@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..errors import InputError
 from ..paths import results_dir, save_figure
 from ..sim.scene import TabletopScene
 from ..viz.frames import frame_overview
@@ -181,7 +182,7 @@ def reproduce(names, out: Path, options=None) -> list[Path]:
     list) in order; the files they wrote."""
     unknown = [n for n in names if n not in EXPERIMENTS]
     if unknown:
-        raise ValueError(f"unknown experiment {unknown[0]!r}: choose from {', '.join(EXPERIMENTS)}")
+        raise InputError(f"unknown experiment {unknown[0]!r}: choose from {', '.join(EXPERIMENTS)}")
     written = []
     for name in names:
         for path in EXPERIMENTS[name](out, options=options):

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import open3d as o3d
 
+from ..errors import InputError
 from ..geometry import invert, rot_z, se3, transform_points
 from ..io import Frame
 from .icp import ModelSurface, surface_from_points
@@ -27,7 +28,7 @@ def fit_intrinsics(points: np.ndarray) -> np.ndarray:
     z = points[..., 2]
     ok = np.isfinite(points).all(axis=-1) & (z > 0)
     if ok.sum() < 10:
-        raise ValueError(f"organized cloud has {int(ok.sum())} valid points: cannot fit intrinsics")
+        raise InputError(f"organized cloud has {int(ok.sum())} valid points: cannot fit intrinsics")
     v, u = np.nonzero(ok)
     a, b = points[ok, 0] / z[ok], points[ok, 1] / z[ok]
     fx, cx = np.linalg.lstsq(np.column_stack([a, np.ones_like(a)]), u, rcond=None)[0]
@@ -50,7 +51,7 @@ def read_organized_pcd(path: str | Path) -> tuple[np.ndarray, np.ndarray | None]
     }
     W, H = dims.get("WIDTH", 0), dims.get("HEIGHT", 1)
     if H <= 1 or W * H != len(pts):
-        raise ValueError(
+        raise InputError(
             f"{path} is not an organized cloud (WIDTH {W}, HEIGHT {H}, {len(pts)} points)"
         )
     rgb = None
@@ -96,7 +97,7 @@ def load_cloud_model(
         raise FileNotFoundError(f"model file {path} does not exist")
     pts = np.asarray(o3d.io.read_point_cloud(str(path)).points, dtype=float) * scale
     if len(pts) < 10:
-        raise ValueError(
+        raise InputError(
             f"model file {path} holds {len(pts)} points (not a point cloud, or unreadable)"
         )
     surf = surface_from_cloud(

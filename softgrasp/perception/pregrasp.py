@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from ..errors import InputError
 from ..geometry import invert, transform_points
 from ..io import Frame
 from ..models import PLAUSIBLE_EXTENT
@@ -272,9 +273,9 @@ def localize(
     gives an empty list whose ``reason`` says why.
     """
     if not models:
-        raise ValueError("localize needs at least one model")
+        raise InputError("localize needs at least one model")
     if not 0 <= min_likelihood <= 1:
-        raise ValueError(f"min_likelihood is a likelihood in [0, 1], got {min_likelihood}")
+        raise InputError(f"min_likelihood is a likelihood in [0, 1], got {min_likelihood}")
     t0 = time.perf_counter()
     surfaces = [prepare(m) for m in models]
     t1 = time.perf_counter()

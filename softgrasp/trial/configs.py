@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..geometry import PlanarNoise
 
 #: Configurations: hand and whether in-hand object localization (IOL) runs. The hands differ only
@@ -22,14 +23,14 @@ OUTCOMES = ("failure", "grasp_only", "assembly", "unreachable", "knocked_off")
 def check_config(config: str) -> tuple[str, bool]:
     """(hand, uses IOL) of a configuration name, or a ValueError naming the choices."""
     if config not in CONFIGS:
-        raise ValueError(f"unknown config {config!r}: choose one of {', '.join(CONFIGS)}")
+        raise InputError(f"unknown config {config!r}: choose one of {', '.join(CONFIGS)}")
     return CONFIGS[config]
 
 
 def check_scenario(scenario: str) -> str:
     """The scenario name, or a ValueError naming the choices."""
     if scenario not in SCENARIOS:
-        raise ValueError(f"unknown scenario {scenario!r}: choose one of {', '.join(SCENARIOS)}")
+        raise InputError(f"unknown scenario {scenario!r}: choose one of {', '.join(SCENARIOS)}")
     return scenario
 
 
@@ -40,11 +41,11 @@ def check_noise(noise) -> tuple[float, float, float] | None:
     try:
         values = tuple(float(v) for v in noise)
     except (TypeError, ValueError):
-        raise ValueError(
+        raise InputError(
             f"noise must be three numbers (x mm, y mm, theta deg), got {noise!r}"
         ) from None
     if len(values) != 3 or not all(np.isfinite(values)):
-        raise ValueError(
+        raise InputError(
             f"noise must be three finite numbers (x mm, y mm, theta deg), got {noise!r}"
         )
     return values
@@ -59,5 +60,5 @@ def planar_noise(noise_mm_deg) -> PlanarNoise:
 def check_seed(seed) -> int:
     """A trial seed as a non-negative int, or a ValueError naming it."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        raise InputError(f"seed must be a non-negative integer, got {seed!r}")
     return int(seed)
