@@ -88,7 +88,7 @@ def test_reproduce_refuses_an_unknown_experiment(capsys):
 def test_reproduce_refuses_an_unknown_configuration_before_running(capsys, tmp_path):
     with pytest.raises(SystemExit) as exit_:
         main(["reproduce", "--experiment", "noise", "--configs", "H,XX", "--out", str(tmp_path)])
-    assert exit_.value.code == 2 and "unknown config 'XX'" in capsys.readouterr().err
+    assert exit_.value.code == 2 and "'XX' is not a configuration" in capsys.readouterr().err
 
 
 def test_the_results_folder_can_be_redirected(tmp_path, monkeypatch):
@@ -271,9 +271,10 @@ def test_the_sweep_figure_builds_from_a_handful_of_rows(tmp_path):
         sweep_figure([r | {"experiment": "noise"} for r in rows])
 
 
-def test_all_leaves_the_sweep_out():
-    from softgrasp.experiments import ALL
+def test_all_is_the_papers_results_and_the_studies_the_rest():
+    from softgrasp.experiments import ALL, NAMES, STUDIES
     from softgrasp.experiments.reproduce import EXPERIMENTS
 
-    assert "sweep" in EXPERIMENTS and "sweep" not in ALL
-    assert set(ALL) <= set(EXPERIMENTS)
+    assert {"noise", "complete", "repeatability", "delta"} <= set(ALL)
+    assert set(STUDIES) == {"sweep", "sensitivity", "capture"} and not set(ALL) & set(STUDIES)
+    assert set(ALL) | set(STUDIES) == set(NAMES) == set(EXPERIMENTS)

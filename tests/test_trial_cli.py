@@ -29,8 +29,8 @@ def test_trial_json_has_the_design_fields(capsys):
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["--config", "Q", "--seed", "0"], "unknown --config 'Q'"),
-        (["--config", "H", "--seed", "0", "--scenario", "table"], "unknown --scenario 'table'"),
+        (["--config", "Q", "--seed", "0"], "invalid choice: 'Q'"),
+        (["--config", "H", "--seed", "0", "--scenario", "table"], "invalid choice: 'table'"),
         (
             ["--config", "H", "--seed", "0", "--scenario", "complete", "--noise", "1", "0", "0"],
             "adds no pose noise",

@@ -10,6 +10,7 @@ import argparse
 import sys
 
 from .. import __version__
+from ..errors import InputError
 from . import localize as _localize
 from . import reproduce as _reproduce
 from . import scene as _scene
@@ -17,10 +18,6 @@ from . import trial as _trial
 
 #: Verb modules, in the order ``--help`` lists them.
 VERBS = [_scene, _localize, _reproduce, _trial]
-
-
-class CliError(Exception):
-    """A user error: printed as ``softgrasp: error: ...`` with exit status 2."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -40,7 +37,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (CliError, ValueError, FileNotFoundError) as e:
+    except (InputError, FileNotFoundError) as e:  # the user's to fix; anything else is a bug
         parser.exit(2, f"softgrasp {args.verb}: error: {e}\n")
 
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..errors import InputError
+from ..trial.configs import CONFIGS, SCENARIOS
 
 
 def add_parser(sub) -> None:
@@ -26,6 +26,7 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--config",
         required=True,
+        choices=list(CONFIGS),
         help="H, HI (hard gripper without / with in-hand localization), S or SI (soft hand)",
     )
     p.add_argument(
@@ -51,7 +52,10 @@ def add_parser(sub) -> None:
         "(noise scenario; default 20, the paper's, with --noise; a sweep row's sigma_t_mm)",
     )
     p.add_argument(
-        "--scenario", default="noise", help="noise (Sec. 3.1, default) or complete (Sec. 3.2)"
+        "--scenario",
+        default="noise",
+        choices=list(SCENARIOS),
+        help="noise (Sec. 3.1, default) or complete (Sec. 3.2)",
     )
     p.add_argument("--gui", action="store_true", help="watch in a pybullet window")
     p.add_argument("--json", action="store_true", help="print the trial record as JSON")
@@ -69,15 +73,8 @@ def _finite(text: str) -> float:
 
 
 def run(args) -> int:
-    from ..trial.configs import CONFIGS, SCENARIOS
     from ..trial.run import run_trial
 
-    if args.config not in CONFIGS:
-        raise InputError(f"unknown --config {args.config!r}: choose one of {', '.join(CONFIGS)}")
-    if args.scenario not in SCENARIOS:
-        raise InputError(
-            f"unknown --scenario {args.scenario!r}: choose one of {', '.join(SCENARIOS)}"
-        )
     record = run_trial(
         args.config, args.seed, args.scenario, args.noise, gui=args.gui, sigma_t_mm=args.sigma_t
     )

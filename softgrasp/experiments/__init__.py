@@ -12,6 +12,8 @@
 - ``runner``: resumable, parallel, deterministic execution into CSV rows;
 - ``tables``, ``stats``, ``paper_numbers``, ``scoring``: summaries, Wilson intervals, the paper's
   own numbers, and scoring estimates against simulator truth;
+- ``provenance``: the version and code fingerprint each result carries, to tell stale rows;
+- ``summary``: the README's results at a glance, built from the results;
 - ``reproduce``: every experiment by name, as ``softgrasp reproduce`` runs them.
 """
 
@@ -23,11 +25,14 @@ NAMES = (
     "noise",
     "complete",
     "strips",
+    "summary",
     "capture",
     "sweep",
     "sensitivity",
 )
-#: What ``--experiment all`` runs, in order. The sweep (100 physics trials per configuration) and
-#: the soft hand's sensitivity study (720 trials) are left out: each runs as its own command after
-#: ``all`` (see the Makefile's ``reproduce`` target).
-ALL = ("scene", "repeatability", "delta", "noise", "complete", "strips", "capture")
+#: What ``--experiment all`` (``make reproduce``) runs, in order: the paper's results, then the
+#: README's results at a glance built from them.
+ALL = ("scene", "repeatability", "delta", "noise", "complete", "strips", "summary")
+#: What ``--experiment studies`` (``make studies``) runs: beyond the paper. The sensitivity study
+#: compares with the noise and complete rows, so it runs after ``all``.
+STUDIES = ("capture", "sweep", "sensitivity")

@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import InputError
-from ..paths import results_dir, save_figure
+from ..paths import repo_root, results_dir, save_figure
 from ..sim.scene import TabletopScene
 from ..viz.frames import frame_overview
 from ..viz.results import (
@@ -26,6 +26,7 @@ from .delta_study import delta_study, delta_study_path, delta_table
 from .repeatability import mean_poses, mean_poses_path
 from .sensitivity import run_sensitivity, sensitivity_table
 from .strips import save_stage_strips
+from .summary import results_summary, update_readme
 from .tables import carry_drift_table, sweep_table, table1, table2
 
 
@@ -65,6 +66,16 @@ def _configs(options) -> list[str] | None:
     return None if text is None else [c.strip() for c in text.split(",") if c.strip()]
 
 
+def _report(name: str, results, n: int, rate: float) -> None:
+    """Print how many trials ran now and how many finished ones of this code were kept."""
+    kept = len(results.done()) - n
+    speed = f" ({rate:.2f} trials/s)" if n else ""
+    print(
+        f"{name}: ran {n} trials{speed}, kept {kept} finished by this code; "
+        f"{len(results.rows)} rows in {results.path}"
+    )
+
+
 def _run(name: str, options):
     results, n, rate = run_experiment(
         name,
@@ -73,9 +84,7 @@ def _run(name: str, options):
         getattr(options, "workers", 1),
         getattr(options, "scheduler", None),
     )
-    print(
-        f"{name}: {n} trials run, {rate:.2f} trials/s; {len(results.rows)} rows in {results.path}"
-    )
+    _report(name, results, n, rate)
     return results
 
 
@@ -149,9 +158,7 @@ def sensitivity(out: Path, options=None, **_) -> list[Path]:
     results, n, rate = run_sensitivity(
         workers=getattr(options, "workers", 1), scheduler=getattr(options, "scheduler", None)
     )
-    print(
-        f"sensitivity: {n} trials run, {rate:.2f} trials/s; {len(results.rows)} rows in {results.path}"
-    )
+    _report("sensitivity", results, n, rate)
     baseline = {name: load_rows(name) for name in ("noise", "complete")}
     text = sensitivity_table(results.rows, baseline)
     print("sensitivity: success of S and SI with one soft-hand parameter changed\n" + text)
@@ -163,6 +170,21 @@ def sensitivity(out: Path, options=None, **_) -> list[Path]:
     return [results.path, table, fig]
 
 
+def summary(out: Path, options=None, **_) -> list[Path]:
+    """The results at a glance (Tables 1-2 and footnote 2 beside the paper's) from the results
+    folder: ``summary.md`` there, and the README's block between its results markers when the
+    folder is the checkout's own ``data/results/`` (a scratch run leaves the README alone)."""
+    text = results_summary(results_dir())
+    path = results_dir() / "summary.md"
+    path.write_text(text)
+    written = [path]
+    if results_dir().resolve() == (repo_root() / "data" / "results").resolve():
+        readme = repo_root() / "README.md"
+        update_readme(readme, text)
+        written.append(readme)
+    return written
+
+
 #: Experiments by name. Each takes the output folder and the parsed options and returns the files it wrote.
 EXPERIMENTS = {
     "scene": scene_figure,
@@ -171,6 +193,7 @@ EXPERIMENTS = {
     "noise": noise,
     "complete": complete,
     "strips": strips,
+    "summary": summary,
     "capture": capture,
     "sweep": sweep,
     "sensitivity": sensitivity,
@@ -179,13 +202,34 @@ EXPERIMENTS = {
 
 def reproduce(names, out: Path, options=None) -> list[Path]:
     """Run the experiments ``names`` (keys of ``EXPERIMENTS``; ``experiments.ALL`` is the main job's
-    list) in order; the files they wrote."""
+    list, ``experiments.STUDIES`` the studies') in order; the files they wrote (each printed as
+    "wrote", or as "kept" when the experiment reused it as it was)."""
     unknown = [n for n in names if n not in EXPERIMENTS]
     if unknown:
         raise InputError(f"unknown experiment {unknown[0]!r}: choose from {', '.join(EXPERIMENTS)}")
     written = []
     for name in names:
+        before = _stats(results_dir(), out)
         for path in EXPERIMENTS[name](out, options=options):
-            print(f"{name}: wrote {path}")
-            written.append(path)
+            fresh = before.get(Path(path).resolve()) != _stat(Path(path))
+            print(f"{name}: {'wrote' if fresh else 'kept'} {path}")
+            if fresh:
+                written.append(path)
     return written
+
+
+def _stat(path: Path) -> tuple[int, int, int]:
+    s = path.stat()
+    return (s.st_ino, s.st_size, s.st_mtime_ns)
+
+
+def _stats(*folders: Path) -> dict[Path, tuple[int, int, int]]:
+    """(inode, size, mtime) of every file in ``folders`` (not below them): a file an experiment
+    reuses as it was keeps all three (files are replaced by renaming, so a rewrite changes the inode)."""
+    return {
+        p.resolve(): _stat(p)
+        for f in folders
+        if Path(f).is_dir()
+        for p in Path(f).iterdir()
+        if p.is_file()
+    }
