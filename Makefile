@@ -1,7 +1,8 @@
-# softgrasp: two commands do everything on a fresh machine.
-#   make reproduce   build .venv if missing, then rebuild every result and figure
-#   make test        build .venv if missing, then run the package tests, the notebook tests and the
-#                    browser test (JupyterLab in headless Chromium)
+# softgrasp: two commands do everything on a fresh machine (see README.md).
+#   make reproduce   build .venv if missing, then rebuild the paper's results, figures and notebooks
+#   make test        build .venv if missing, then lint and run the package, notebook and browser tests
+#   make studies     the studies beyond the paper (capture maps, noise sweep, sensitivity)
+#   make test-quick  the quick package tests, for day-to-day work
 #   make lab         JupyterLab on the repository root (links to figures/ resolve)
 
 PYTHON ?= python3
@@ -18,27 +19,23 @@ HEADLESS := MPLBACKEND=Agg
 # Jupyter refuses to run as root without --allow-root (containers, CI).
 ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root,)
 CHROMIUM ?= /usr/bin/chromium
+# Parallel trials and notebooks: every core this process may use (nproc honours CPU affinity).
+WORKERS ?= $(shell nproc 2>/dev/null || getconf _NPROCESSORS_ONLN 2>/dev/null || echo 1)
 
-.PHONY: reproduce test lint test-package test-notebooks test-browser browser-deps lab venv system-deps bench clean-venv
+.PHONY: reproduce studies test test-quick lint test-package test-notebooks test-browser browser-deps lab venv system-deps bench clean-venv
 
-# Experiments first (resumable: finished trials in data/results/ are kept), then the figures drawn
-# from stored benchmark data, then every notebook in full mode (they read data/results/).
-# The noise sweep (beyond the paper, 400 trials) and the soft hand's sensitivity study (720) are not
-# part of `all`: each runs as its own command after it.
-# A notebook cell that runs over 15 minutes (in full mode the longest takes a few) stops its
-# notebook instead of hanging the run, and that notebook runs once more; a second failure fails
-# the run with the cell named. Twice (0.8.0 and 0.9.0), notebook 02, run beside another, sat with
-# an idle kernel waiting for a reply that never came; alone, and in a parallel rerun, it took
-# half a minute. The cause is not known.
-NB_EXECUTE := env SOFTGRASP_QUICK=0 $(VENV)/bin/jupyter nbconvert --to notebook --execute \
-  --inplace --ExecutePreprocessor.timeout=900
+# The paper's results (finished trials of unchanged code are kept, so a killed run resumes), the
+# figures drawn from stored benchmark data, then every notebook in full mode (each is written back
+# only when its outputs changed).
 reproduce: $(STAMP)
-	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment all --workers 2
-	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment sweep --workers 2
-	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment sensitivity --workers 2
+	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment all --workers $(WORKERS)
 	$(HEADLESS) $(PY) benchmarks/bench_grasp.py --plot-only
-	ls notebooks/0*.ipynb | xargs -P 2 -I{} sh -c \
-	  '$(NB_EXECUTE) {} || { echo "{} failed: running it once more"; $(NB_EXECUTE) {}; }'
+	$(VENV)/bin/softgrasp notebooks --workers $(WORKERS)
+
+# Beyond the paper: the insertion capture maps, the noise sweep and the soft hand's sensitivity
+# study (which compares with the rows of make reproduce). Notebooks 07 and 08 draw them.
+studies: $(STAMP)
+	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment studies --workers $(WORKERS)
 
 test: lint test-package test-notebooks test-browser
 
@@ -49,6 +46,10 @@ lint: $(STAMP)
 
 test-package: $(STAMP)
 	$(HEADLESS) $(PY) -m pytest
+
+# The package tests not marked slow: a couple of minutes, for day-to-day work.
+test-quick: $(STAMP)
+	$(HEADLESS) $(PY) -m pytest -m "not slow" -q
 
 test-notebooks: $(STAMP)
 	SOFTGRASP_QUICK=1 $(PY) -m pytest --nbval-lax --nbval-sanitize-with notebooks/sanitize.cfg notebooks

@@ -12,12 +12,13 @@ import sys
 from .. import __version__
 from ..errors import InputError
 from . import localize as _localize
+from . import notebooks as _notebooks
 from . import reproduce as _reproduce
 from . import scene as _scene
 from . import trial as _trial
 
 #: Verb modules, in the order ``--help`` lists them.
-VERBS = [_scene, _localize, _reproduce, _trial]
+VERBS = [_scene, _localize, _reproduce, _notebooks, _trial]
 
 
 def build_parser() -> argparse.ArgumentParser:

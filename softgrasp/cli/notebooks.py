@@ -1,0 +1,117 @@
+"""``softgrasp notebooks``: execute the numbered notebooks in full mode and keep their outputs.
+
+Each notebook runs in its own kernel (``nbclient``), from the ``notebooks/`` folder, a few at a
+time. A notebook is written back only when its outputs changed: the comparison leaves out what
+differs between two runs of the same code (the execution timestamps, the widgets' random model ids
+and the times printed in ``took 0.5 s``-like phrases), so that rerunning ``make reproduce`` on the
+same results leaves git clean.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+from ..errors import InputError
+from .reproduce import available_cores, positive_int
+
+WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
+#: A printed duration: "0.49 s", "12 ms", "3.1 min" (timings differ between runs, results do not).
+DURATION = re.compile(r"\b\d+(\.\d+)?\s?(ms|s|min)\b")
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "notebooks",
+        help="execute the numbered notebooks in full mode, writing back those whose outputs changed",
+        description="Execute notebooks (default: every notebooks/0*.ipynb) in full mode "
+        "(SOFTGRASP_QUICK=0), each in its own kernel, and write a notebook back only when its "
+        "outputs changed. A cell that fails or runs longer than --timeout fails its notebook.",
+    )
+    p.add_argument("notebook", nargs="*", type=Path, help="notebooks to run (default: all)")
+    p.add_argument(
+        "--workers",
+        type=positive_int,
+        default=available_cores(),
+        help=f"notebooks run at once (default: the cores this process may use, here "
+        f"{available_cores()})",
+    )
+    p.add_argument(
+        "--timeout",
+        type=positive_int,
+        default=900,
+        metavar="S",
+        help="seconds a cell may run (default 900)",
+    )
+    p.set_defaults(func=run)
+
+
+def comparable(nb: dict) -> str:
+    """The notebook's outputs and metadata as text, without what differs between two runs of the
+    same code: execution timestamps, the widgets' model ids (renamed in order of appearance), and
+    durations."""
+    cells = [
+        {"source": c["source"], "outputs": c.get("outputs", [])}
+        for c in nb["cells"]
+        if c["cell_type"] == "code"
+    ]
+    state = nb["metadata"].get("widgets", {}).get(WIDGET_STATE, {}).get("state", {})
+    text = json.dumps({"cells": cells, "widgets": state}, sort_keys=True)
+    for i, model_id in enumerate(dict.fromkeys(re.findall(r"[0-9a-f]{32}", text))):
+        text = text.replace(model_id, f"model{i}")
+    return DURATION.sub("DURATION", text)
+
+
+def execute(path: Path, timeout: int) -> tuple[Path, bool, float]:
+    """Run notebook ``path`` in full mode; write it back if its outputs changed. (path, whether
+    it was written, seconds)."""
+    import nbformat
+    from nbclient import NotebookClient
+
+    os.environ["SOFTGRASP_QUICK"] = "0"
+    t0 = time.perf_counter()
+    nb = nbformat.read(path, as_version=4)
+    old = comparable(json.loads(nbformat.writes(nb)))
+    client = NotebookClient(
+        nb,
+        timeout=timeout,
+        kernel_name="python3",
+        record_timing=False,
+        resources={"metadata": {"path": str(path.parent)}},
+    )
+    client.execute()
+    for cell in nb.cells:  # what earlier runs recorded
+        cell.get("metadata", {}).pop("execution", None)
+    changed = comparable(json.loads(nbformat.writes(nb))) != old
+    if changed:
+        nbformat.write(nb, path)
+    return path, changed, time.perf_counter() - t0
+
+
+def run(args) -> int:
+    from ..paths import repo_root
+
+    paths = args.notebook or sorted((repo_root() / "notebooks").glob("0*.ipynb"))
+    missing = [p for p in paths if not Path(p).is_file()]
+    if missing:
+        raise InputError(f"no notebook {missing[0]}")
+    failed = []
+    with ProcessPoolExecutor(min(args.workers, len(paths))) as pool:
+        futures = {pool.submit(execute, Path(p).resolve(), args.timeout): p for p in paths}
+        for fut in as_completed(futures):
+            try:
+                path, changed, seconds = fut.result()
+            except Exception as e:  # the notebook's own failure: name it, run the others
+                failed.append(futures[fut])
+                print(f"{futures[fut]}: failed: {str(e).strip().splitlines()[-1][:300]}")
+                continue
+            what = "outputs changed, written" if changed else "outputs as stored, left as it is"
+            print(f"{path.relative_to(repo_root())}: {what} ({seconds:.0f} s)")
+    if failed:
+        print(f"{len(failed)} of {len(paths)} notebooks failed: {', '.join(map(str, failed))}")
+        return 1
+    return 0
