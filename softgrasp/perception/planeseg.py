@@ -14,10 +14,11 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull
 
+from ..errors import InputError
 from ..geometry import invert, se3, transform_points
 
 
-class PerceptionError(ValueError):
+class PerceptionError(InputError):
     """The input cannot be perceived at all (no depth, no table plane)."""
 
 

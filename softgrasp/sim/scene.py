@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..camera import RgbdCamera
+from ..errors import InputError
 from ..geometry import rectangle_gap, rot_z, se3
 from ..io import Frame
 from ..models import Model, load_model
@@ -118,7 +119,7 @@ def random_block_poses(
     if len(centres) < n:
         area = (x1 - x0) * (y1 - y0)
         rule = "" if keep_clear is None else ", each clear of the open hand at the others"
-        raise ValueError(
+        raise InputError(
             f"{n} blocks cannot fit on the table's {x1 - x0:.2f} x {y1 - y0:.2f} m workspace{rule} "
             f"({area / (np.pi * (min_dist / 2) ** 2):.0f} at most in theory by their bounding "
             f"circles; only {len(centres)} were placed in {max_tries} draws)"
@@ -183,7 +184,7 @@ class TabletopScene:
         keep_clear: tuple[float, float] | None = None,
     ):
         if n_blocks < 0:
-            raise ValueError(f"the number of blocks must be non-negative, got {n_blocks}")
+            raise InputError(f"the number of blocks must be non-negative, got {n_blocks}")
         self.seed = int(seed)
         self.gui = bool(gui)
         self.rng = np.random.default_rng(self.seed)
