@@ -190,6 +190,7 @@ def fake_trial(config, seed, scenario="noise", noise=None, **_):
     )
 
 
+@pytest.mark.slow
 def test_a_sweep_row_reruns_as_the_trial_command(scratch_results, monkeypatch, capsys):
     from softgrasp.experiments import assembly
     from softgrasp.experiments.assembly import run_experiment

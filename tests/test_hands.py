@@ -161,6 +161,7 @@ def test_held_brick_does_not_creep_in_the_hand_at_the_hands_solver_settings():
         rig.close()
 
 
+@pytest.mark.slow
 def test_reading_the_hand_rigs_true_tool_pose_between_steps_leaves_the_carry_as_it_is():
     """The rig refreshes the hand's link frames after every step, as the robot's world does: a
     carry read after every step ends bit for bit where it ends unread (``bodies.link_pose``)."""

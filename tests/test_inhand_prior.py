@@ -28,6 +28,7 @@ def test_held_out_trials_are_not_the_tables():
     assert np.std(np.array(draws)[:, 0]) == pytest.approx(ASSEMBLY.noise_sigma_t_mm, rel=0.3)
 
 
+@pytest.mark.slow
 def test_frames_carry_what_algorithm_2_needs(frames):
     assert len(frames) == 2
     for r in frames:

@@ -61,6 +61,7 @@ def test_rows_are_written_sorted_and_a_rerun_skips_them(tmp_path):
     assert tuple(header) == COLUMNS
 
 
+@pytest.mark.slow
 def test_serial_parallel_and_dask_write_identical_rows(tmp_path, monkeypatch):
     from distributed import LocalCluster
 
@@ -165,6 +166,7 @@ def test_foreign_and_malformed_files_are_refused_untouched(tmp_path):
         ResultsFile(bad_number)
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_is_a_clear_error_and_touches_nothing(tmp_path):
     path = tmp_path / "r.csv"
     run_trials(specs(2, ("H",)), fx.seeded_trial, ResultsFile(path), progress=False)

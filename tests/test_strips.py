@@ -20,6 +20,7 @@ def si_strip():
     return stage_strip("SI", 0, "noise", FIG4_NOISE)
 
 
+@pytest.mark.slow
 def test_taking_pictures_never_changes_the_trial(si_strip):
     record, _ = si_strip
     plain = run_trial("SI", 0, "noise", FIG4_NOISE)
@@ -109,6 +110,7 @@ def test_plot_has_a_row_per_trial_and_says_why_a_cell_is_blank(si_strip):
         plot_stage_strip([])
 
 
+@pytest.mark.slow
 def test_save_stage_strips_runs_the_fig4_trials_and_writes_png_and_pdf(
     si_strip, tmp_path, monkeypatch
 ):

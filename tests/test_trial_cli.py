@@ -6,6 +6,7 @@ from softgrasp.cli import main
 from softgrasp.trial.configs import OUTCOMES
 
 
+@pytest.mark.slow
 def test_trial_json_has_the_design_fields(capsys):
     assert main(["trial", "--config", "S", "--seed", "3", "--noise", "5", "-4", "3", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)

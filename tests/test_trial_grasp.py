@@ -19,6 +19,7 @@ def clean():
 
 
 @pytest.mark.parametrize("cfg", ["H", "S"])
+@pytest.mark.slow
 def test_noise_free_grasp_lifts_the_block_with_the_hand(clean, cfg):
     result, truth = clean[cfg]
     assert result.outcome == "grasped"
@@ -60,6 +61,7 @@ def test_a_jaw_landing_on_the_brick_stops_the_descent_and_the_grasp():
     assert result.max_penetration < 0.002
 
 
+@pytest.mark.slow
 def test_same_seed_and_noise_give_the_same_outcome_and_final_poses():
     noise = PlanarNoise(0.008, -0.005, np.radians(7))
     (a, ta), (b, tb) = grasp_with_noise("S", 5, noise), grasp_with_noise("S", 5, noise)
@@ -136,6 +138,7 @@ def test_every_grasp_outcome_has_a_colour_in_the_outcome_plots():
     assert set(OUTCOME_COLOURS) == set(GRASP_OUTCOMES)
 
 
+@pytest.mark.slow
 def test_reading_the_true_tool_pose_between_steps_leaves_the_grasp_as_it_is():
     """Scoring and probes read the true tool pose (Bullet's forward kinematics) between steps: a
     soft grasp read at the end of every stage ends bit for bit where it ends without the reads."""

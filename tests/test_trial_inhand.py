@@ -45,6 +45,7 @@ def soft_grasp():
         }
 
 
+@pytest.mark.slow
 def test_in_hand_localization_beats_forward_kinematics_after_a_real_grasp(soft_grasp):
     rec: InHandRecord = soft_grasp["record"]
     assert rec.ok, rec.reason
@@ -72,6 +73,7 @@ def test_trained_soft_classifier_finds_the_simulated_hand(soft_grasp):
     assert {"mask", "erase", "icp", "total", "present"} <= set(rec.timings_ms)
 
 
+@pytest.mark.slow
 def test_depth_labels_never_call_the_table_or_a_block_hand():
     views = training_views("soft", seed=3, turns=(0.3,), pressures=(30.0,), lights=TRAIN_LIGHTS[:1])
     assert len(views) == 2 and "closed on a block" in views[-1].what

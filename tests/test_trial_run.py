@@ -12,6 +12,7 @@ from softgrasp.trial.run import run_trial
 from softgrasp.trial.world import noise_scene_poses
 
 
+@pytest.mark.slow
 def test_aligned_insertion_assembles_and_lifts_both_blocks():
     r = run_trial("S", 0, "noise", None)
     assert r.grasped and r.assembled and r.outcome == "assembly"
@@ -21,6 +22,7 @@ def test_aligned_insertion_assembles_and_lifts_both_blocks():
     assert upper[2, 3] - lower[2, 3] == pytest.approx(BRICK.height, abs=1e-3)
 
 
+@pytest.mark.slow
 def test_a_large_offset_without_in_hand_localization_fails_the_assembly():
     """8 mm (half a stud pitch) along the brick's length: the closing fingers re-centre the brick
     across its width, not along it, so the planned grasp is 8 mm off and the brick lands on the
@@ -31,6 +33,7 @@ def test_a_large_offset_without_in_hand_localization_fails_the_assembly():
     assert lower[2, 3] < 0.75 + 0.02  # the lower brick stayed on the table
 
 
+@pytest.mark.slow
 def test_same_seed_and_noise_give_the_same_outcome_and_final_poses():
     a = run_trial("H", 4, "noise", (5.0, -4.0, 3.0))
     b = run_trial("H", 4, "noise", (5.0, -4.0, 3.0))
@@ -165,6 +168,7 @@ def test_belief_sigma_is_the_noise_level_the_plan_was_drawn_at():
     assert belief_sigma("noise", (0.0, 0.0, 0.0), 30.0) == 30.0  # a sweep level
 
 
+@pytest.mark.slow
 def test_a_branched_pair_gives_the_records_of_two_trials_run_alone():
     """H and HI share their grasp: run once and forked (trial.branch), each record is the one
     its trial gives alone, bit for bit (timings aside)."""
