@@ -39,8 +39,8 @@ import numpy as np
 
 from softgrasp.experiments.assembly import results_file, run_spec, run_spec_branched
 from softgrasp.experiments.runner import COLUMNS, ResultsFile, TrialSpec, run_trials
-from softgrasp.experiments.stats import wilson
 from softgrasp.params import PHYSICS
+from softgrasp.results.stats import wilson
 
 EXPERIMENTS = ("noise", "complete", "sweep")
 #: Columns that must agree for a rerun to count as identical (time and version may differ).

@@ -27,10 +27,10 @@ import time
 import numpy as np
 
 from softgrasp.experiments.grasp_tolerance import grasp_with_noise
-from softgrasp.experiments.stats import wilson
 from softgrasp.geometry import PlanarNoise, rot_z, sample_planar_noise, se3
 from softgrasp.params import ARM, TABLE
 from softgrasp.paths import data_dir, figures_dir
+from softgrasp.results.stats import wilson
 
 NOISE_SEED = 2016  # the draws shared by every configuration
 NOISE_SCENE_SEED = 0  # the fixed scene the noise draws perturb

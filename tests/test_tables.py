@@ -1,8 +1,9 @@
 import numpy as np
 import pytest
 
-from softgrasp.experiments.stats import wilson
-from softgrasp.experiments.tables import outcome_class, rates, table1, table2
+from softgrasp.experiments.tables import table1, table2
+from softgrasp.results.outcomes import outcome_class, rates
+from softgrasp.results.stats import wilson
 from softgrasp.viz.results import fig5, plot_carry_drift_against_draw
 
 

@@ -10,8 +10,8 @@
 - ``sensitivity``: S and SI with the soft hand's least-known parameters at half and double;
 - ``capture_map``: which misalignments each hand still inserts, its in-hand pose known exactly;
 - ``runner``: resumable, parallel, deterministic execution into CSV rows;
-- ``tables``, ``stats``, ``paper_numbers``, ``scoring``: summaries, Wilson intervals, the paper's
-  own numbers, and scoring estimates against simulator truth;
+- ``tables``, ``scoring``: Markdown summaries (outcome classes, rates, Wilson intervals and the
+  paper's own numbers: ``softgrasp.results``), and scoring estimates against simulator truth;
 - ``reproduce``: every experiment by name, as ``softgrasp reproduce`` runs them.
 """
 

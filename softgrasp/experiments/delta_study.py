@@ -32,9 +32,9 @@ from ..models import load_model
 from ..paths import results_dir
 from ..perception.icp import in_plane_starts, prepare
 from ..perception.pregrasp import DEFAULT_MIN_LIKELIHOOD, DEFAULT_STEP_DEG, localize
+from ..results.stats import wilson
 from ..sim.scene import render_seeded_frames
 from .scoring import match_to_truth
-from .stats import wilson
 
 DELTA_STUDY_FILE = "delta_study.json"
 #: Layout of the saved study; a file of another layout is recomputed.

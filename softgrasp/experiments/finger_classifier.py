@@ -10,27 +10,19 @@ scenes, block colours, wrist turns and lights. Poses are 4x4 world-frame (W) mat
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import cv2
 import numpy as np
 
 from ..calibration import load_calibration
 from ..camera import project
 from ..geometry import transform_points
-from ..io import Frame
-from ..params import BLOCK_COLOURS, LIGHT, SENSOR, LightParams
+from ..params import BLOCK_COLOURS, LIGHT, LightParams
 from ..perception.hand_classifier import HandClassifier, MaskScores, depth_labels, mask_scores
+from ..results.finger_masks import LABEL_FAR_FROM, LABEL_NEAR, MaskEvaluation, TrainingView
 from ..sim.robot_world import RobotWorld
 from ..trial.grasp import execute_grasp, grasp_poses
 from ..trial.inhand import finger_truth, load_hand_classifier, present
 
-#: Depth labels (metres along the optical axis) of the training views: with the hand held
-#: ``ARM.present_distance`` (0.45 m) in front of the sensor, fingers read 0.40-0.50 m (the
-#: palm and wrist are nearer than the sensor's 0.4 m minimum range: no reading), while the
-#: nearest table pixel anywhere in the image is 0.555 m away (the bottom image row's ray).
-LABEL_NEAR = (SENSOR.min_range, 0.52)
-LABEL_FAR_FROM = 0.56
 #: Pixels within this many pixels (17 mm at 0.45 m: the grasp moves the block off the plan) of the
 #: held block's projection at the believed pose are left out of the training labels: the block is
 #: near too, but it is not the hand.
@@ -73,17 +65,6 @@ def block_exclusion(
     cv2.fillConvexPoly(mask, cv2.convexHull(np.round(uv).astype(np.int32)), 1)
     k = np.ones((2 * margin_px + 1,) * 2, np.uint8)
     return cv2.dilate(mask, k).astype(bool)
-
-
-@dataclass
-class TrainingView:
-    """A training frame, its depth labels, the (scoring-only) finger truth and what was shown."""
-
-    frame: Frame
-    positive: np.ndarray
-    negative: np.ndarray
-    truth: np.ndarray
-    what: str
 
 
 def training_views(
@@ -161,18 +142,6 @@ def train_hand_classifier(
 
 
 # --- Evaluation against the simulator's segmentation (scoring only) -------------------------
-
-
-@dataclass
-class MaskEvaluation:
-    """Scores of the finger mask on one held-out frame, and what the frame showed."""
-
-    seed: int
-    turn_deg: float
-    colour: str
-    light: str
-    scores: object  # hand_classifier.MaskScores
-    frame: Frame | None = None
 
 
 def recolour(world, block, colour: str) -> None:

@@ -12,12 +12,10 @@ import numpy as np
 
 from ..calibration import load_calibration
 from ..perception.hand_classifier import HandClassifier
+from ..results.finger_masks import MASKS
 from ..sim.robot_world import RobotWorld
 from ..trial.grasp import execute_grasp
 from ..trial.inhand import load_hand_classifier, present_and_render, score_in_hand
-
-#: The masks of the ablation: none, the trained classifier, the simulator's finger links (oracle).
-MASKS = ("none", "classifier", "oracle")
 
 
 @dataclass

@@ -15,12 +15,12 @@ from pathlib import Path
 
 from ..params import SOFT_HAND
 from ..paths import results_dir
+from ..results.outcomes import by_config
+from ..results.stats import wilson
 from ..trial.record import TrialRecord
 from ..trial.run import run_trial, run_trial_branched
 from .assembly import SCENARIO, complete_specs, noise_specs, run_experiment_specs
 from .runner import ResultsFile, TrialSpec
-from .stats import wilson
-from .tables import by_config
 
 #: The soft hand's three least-known parameters that act under its solver (``SoftHandParams``
 #: fields; none measured on this hand): the fingers' and the post's friction on ABS, and the

@@ -1,5 +1,6 @@
-"""Summaries of results rows: outcome counts, success rates with Wilson intervals, and the
-paper's Tables 1 and 2 with our numbers beside the paper's."""
+"""Summaries of results rows as Markdown: the paper's Tables 1 and 2 with our numbers beside the
+paper's, the noise sweep, the paper's orderings and the in-hand motion (outcome classes and rates:
+``results.outcomes``)."""
 
 from __future__ import annotations
 
@@ -8,33 +9,8 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from . import paper_numbers as paper
-from .stats import Rate, wilson
-
-
-def outcome_class(row: dict) -> str:
-    """'assembly', 'grasp_only' or 'failure', as in the paper's Table 1 and Fig. 5."""
-    if row["assembled"]:
-        return "assembly"
-    return "grasp_only" if row["grasped"] else "failure"
-
-
-def by_config(rows: Iterable[dict], experiment: str) -> dict[str, list[dict]]:
-    """Rows of one experiment grouped by configuration, in the paper's order."""
-    out: dict[str, list[dict]] = {c: [] for c in paper.CONFIGS}
-    for r in rows:
-        if r["experiment"] == experiment:
-            out.setdefault(r["config"], []).append(r)
-    return out
-
-
-def rates(rows: list[dict]) -> dict[str, Rate]:
-    """Grasp and assembly success (the paper counts an assembly as a grasp too)."""
-    n = len(rows)
-    return {
-        "grasp": wilson(sum(1 for r in rows if r["grasped"]), n),
-        "assembly": wilson(sum(1 for r in rows if r["assembled"]), n),
-    }
+from ..results import paper_numbers as paper
+from ..results.outcomes import by_config, outcome_class, rates
 
 
 def _head() -> str:

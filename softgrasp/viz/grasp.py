@@ -11,7 +11,7 @@ import numpy as np
 from matplotlib.patches import Patch, Rectangle
 from matplotlib.transforms import Affine2D
 
-from ..experiments.stats import wilson
+from ..results.stats import wilson
 
 #: Colours of the outcomes in ``plot_outcomes_vs_noise``.
 OUTCOME_COLOURS = {

@@ -10,10 +10,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..camera import deproject, project
-from ..experiments.finger_classifier import LABEL_FAR_FROM, LABEL_NEAR, MaskEvaluation, TrainingView
-from ..experiments.mask_ablation import MASKS
 from ..io import Frame
 from ..perception.hand_classifier import HandClassifier, hue_saturation
+from ..results.finger_masks import LABEL_FAR_FROM, LABEL_NEAR, MASKS, MaskEvaluation, TrainingView
 from ..trial.inhand import InHandRecord
 from .frames import depth_image
 from .perception import draw_wireframe

@@ -15,9 +15,9 @@ from matplotlib.patches import Patch, Rectangle
 from matplotlib.ticker import FuncFormatter, LogLocator
 from matplotlib.transforms import Affine2D
 
-from ..experiments import paper_numbers
-from ..experiments.tables import by_config, outcome_class, rates
 from ..params import ASSEMBLY
+from ..results import paper_numbers
+from ..results.outcomes import by_config, outcome_class, rates
 
 #: Fig. 5 colours: failure, grasp only, assembly.
 OUTCOME_COLOURS = {"failure": "white", "grasp_only": "#a6c8ea", "assembly": "#1f4e99"}
