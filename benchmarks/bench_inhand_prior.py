@@ -28,9 +28,9 @@ import json
 from dataclasses import replace
 
 from softgrasp import __version__
+from softgrasp.configs import check_config
 from softgrasp.experiments.inhand_prior import gate_rates, held_frames, relocalize, variants
 from softgrasp.paths import repo_root
-from softgrasp.trial.configs import check_config
 
 
 def main() -> None:

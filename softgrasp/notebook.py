@@ -29,13 +29,13 @@ import ipywidgets as w  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .configs import CONFIGS, check_config, check_noise, check_seed  # noqa: E402
 from .experiments.strips import FIG4_NOISE, stage_strip  # noqa: E402
 from .experiments.tables import orderings  # noqa: E402
 from .params import CLUTCH  # noqa: E402
 from .paths import quick_mode  # noqa: E402
 from .results import paper_numbers as paper  # noqa: E402
 from .results.outcomes import by_config, rates  # noqa: E402
-from .trial.configs import CONFIGS, check_config, check_noise, check_seed  # noqa: E402
 from .trial.record import TrialRecord  # noqa: E402
 from .viz.strips import after_text, error_text, noise_text, plot_stage_strip  # noqa: E402
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from softgrasp.cli import main
+from softgrasp.configs import CONFIGS
 from softgrasp.experiments.assembly import (
     complete_specs,
     generate_noise_series,
@@ -16,7 +17,6 @@ from softgrasp.experiments.assembly import (
     run_spec,
 )
 from softgrasp.params import ASSEMBLY
-from softgrasp.trial.configs import CONFIGS
 from softgrasp.trial.record import TrialRecord
 
 

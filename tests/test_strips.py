@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from softgrasp import notebook
+from softgrasp.configs import check_config
 from softgrasp.experiments import strips
 from softgrasp.experiments.strips import FIG4_NOISE, stage_strip, window_at
-from softgrasp.trial.configs import check_config
 from softgrasp.trial.run import run_trial
 from softgrasp.viz.strips import STAGE_LABELS, STAGES, WINDOW_PX, after_text, plot_stage_strip
 

@@ -3,7 +3,7 @@ import json
 import pytest
 
 from softgrasp.cli import main
-from softgrasp.trial.configs import OUTCOMES
+from softgrasp.configs import OUTCOMES
 
 
 def test_trial_json_has_the_design_fields(capsys):

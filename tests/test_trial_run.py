@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
+from softgrasp.configs import CONFIGS, OUTCOMES, check_noise
 from softgrasp.experiments.repeatability import mean_poses
 from softgrasp.geometry import se3
 from softgrasp.params import BRICK
-from softgrasp.trial.configs import CONFIGS, OUTCOMES, check_noise
 from softgrasp.trial.insertion import stacked_pose
 from softgrasp.trial.run import run_trial
 from softgrasp.trial.world import noise_scene_poses

@@ -67,7 +67,7 @@ def _finite(text: str) -> float:
 
 
 def run(args) -> int:
-    from ..trial.configs import CONFIGS, SCENARIOS
+    from ..configs import CONFIGS, SCENARIOS
     from ..trial.run import run_trial
 
     if args.config not in CONFIGS:

@@ -23,12 +23,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..configs import CONFIGS, check_config
 from ..geometry import sample_planar_noise
 from ..io import write_json
 from ..params import ASSEMBLY, AssemblyParams
 from ..paths import results_dir
 from ..trial.branch import can_fork
-from ..trial.configs import CONFIGS, check_config
 from ..trial.record import TrialRecord
 from ..trial.run import run_trial, run_trial_branched
 from .runner import ResultsFile, TrialSpec, run_trials

@@ -15,11 +15,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 from tqdm.auto import tqdm
 
+from ..configs import check_config
 from ..geometry import pose_error, se3
 from ..params import ASSEMBLY
 from ..perception.icp import FIXED_KERNELS, DepthView, likelihood, prepare, subsample
 from ..perception.inhand import InHandParams, localize_in_hand
-from ..trial.configs import check_config
 from ..trial.inhand import in_hand_params, load_hand_classifier
 from ..trial.run import run_trial
 from ..trial.world import process_model

@@ -23,7 +23,7 @@ from .assembly import load_rows, run_experiment
 from .capture_map import capture_summary, run_capture_map
 from .delta_study import delta_study, delta_study_path, delta_table
 from .repeatability import mean_poses, mean_poses_path
-from .sensitivity import run_sensitivity, sensitivity_table
+from .sensitivity import TRIALS, run_sensitivity, sensitivity_runs, sensitivity_table
 from .strips import save_stage_strips
 from .tables import carry_drift_table, sweep_table, table1, table2
 
@@ -158,7 +158,8 @@ def sensitivity(out: Path, options=None, **_) -> list[Path]:
     table.write_text(
         "# Soft hand: sensitivity to its least-known parameters (ours [95% Wilson CI])\n\n" + text
     )
-    fig = save_figure(sensitivity_figure(results.rows, baseline), "sensitivity", out, pdf=True)
+    runs = sensitivity_runs(results.rows, baseline)
+    fig = save_figure(sensitivity_figure(runs, TRIALS), "sensitivity", out, pdf=True)
     return [results.path, table, fig]
 
 

@@ -32,7 +32,7 @@ from pathlib import Path
 from tqdm.auto import tqdm
 
 from .. import __version__
-from ..trial.configs import check_config
+from ..configs import check_config
 from ..trial.record import TrialRecord
 
 

@@ -111,6 +111,27 @@ def run_sensitivity(trials: int = TRIALS, workers: int = 1, scheduler=None, prog
     )
 
 
+def sensitivity_runs(
+    rows: list[dict], baseline: dict[str, list[dict]], trials: int = TRIALS
+) -> dict[str, list[tuple[str | None, float, dict[str, list[dict]]]]]:
+    """By scenario, every run as (parameter, factor, rows of each of ``CONFIGS``): first the default
+    hand (parameter None, factor 1: ``baseline``, the main experiments' rows by scenario, their
+    first ``trials`` trials), then each parameter at each factor, from ``rows``."""
+    out = {}
+    for scenario in SCENARIOS:
+        base = {
+            c: [r for r in rs if r["trial"] < trials]
+            for c, rs in by_config(baseline.get(scenario, []), scenario).items()
+        }
+        groups = [(None, 1.0, base)] + [
+            (name, f, by_config(rows, run_name(scenario, name, f)))
+            for name in PARAMETERS
+            for f in FACTORS
+        ]
+        out[scenario] = [(name, f, {c: g.get(c, []) for c in CONFIGS}) for name, f, g in groups]
+    return out
+
+
 def sensitivity_table(
     rows: list[dict], baseline: dict[str, list[dict]], trials: int = TRIALS
 ) -> str:
@@ -130,14 +151,8 @@ def sensitivity_table(
             out.append(str(wilson(sum(r["assembled"] for r in rs), n)))
         return " | ".join(out)
 
-    for scenario in SCENARIOS:
-        base = {
-            c: [r for r in rs if r["trial"] < trials]
-            for c, rs in by_config(baseline.get(scenario, []), scenario).items()
-        }
-        lines.append(f"| {scenario} | (default) | 1 | {cells(base)} |")
-        for name in PARAMETERS:
-            for f in FACTORS:
-                group = by_config(rows, run_name(scenario, name, f))
-                lines.append(f"| {scenario} | {name} | {f:g} | {cells(group)} |")
+    for scenario, runs in sensitivity_runs(rows, baseline, trials).items():
+        for name, f, group in runs:
+            what = "| (default) | 1" if name is None else f"| {name} | {f:g}"
+            lines.append(f"| {scenario} {what} | {cells(group)} |")
     return "\n".join(lines) + "\n"

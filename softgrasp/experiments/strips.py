@@ -16,9 +16,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..camera import project
+from ..configs import check_config, check_noise, check_scenario, check_seed
 from ..params import GRASP, TABLE
 from ..paths import save_figure
-from ..trial.configs import check_config, check_noise, check_scenario, check_seed
 from ..trial.run import run_trial
 from ..viz.strips import STAGE_LABELS, WINDOW_PX, plot_stage_strip
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..calibration import load_calibration
+from ..configs import check_config, check_noise, check_scenario, planar_noise
 from ..experiments.repeatability import mean_poses
 from ..geometry import invert, pose_error
 from ..params import ASSEMBLY, GRASP, AssemblyParams
@@ -30,7 +31,6 @@ from ..perception.pregrasp import localize
 from ..sim.bodies import touches_besides
 from ..sim.scene import process_client
 from .branch import run_forked
-from .configs import check_config, check_noise, check_scenario, planar_noise
 from .grasp import bottom_height, execute_grasp, on_table
 from .inhand import in_hand_params, localize_grasped
 from .insertion import insert, inspection_pose

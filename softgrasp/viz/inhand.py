@@ -1,7 +1,8 @@
 """Pictures of the in-hand stage: the paper's Fig. 2, the finger classifier's training views and
 posterior, held-out masks, and the mask ablation's errors (notebooks 03 and 04).
 
-Images are sensor images (rows, columns); poses are 4x4 world-frame (W) matrices, metres.
+Images are sensor images (rows, columns); poses are 4x4 world-frame (W) matrices, metres. An
+in-hand record is the trial's ``trial.inhand.InHandRecord``, read by its fields only.
 """
 
 from __future__ import annotations
@@ -13,7 +14,6 @@ from ..camera import deproject, project
 from ..io import Frame
 from ..perception.hand_classifier import HandClassifier, hue_saturation
 from ..results.finger_masks import LABEL_FAR_FROM, LABEL_NEAR, MASKS, MaskEvaluation, TrainingView
-from ..trial.inhand import InHandRecord
 from .frames import depth_image
 from .perception import draw_wireframe
 
@@ -41,9 +41,7 @@ def window(
     return slice(v0, min(H, v0 + 2 * half_px)), slice(u0, min(W, u0 + 2 * half_px))
 
 
-def plot_fig2(
-    record: InHandRecord, model, X_WC: np.ndarray, classifier: HandClassifier, title: str = ""
-):
+def plot_fig2(record, model, X_WC: np.ndarray, classifier: HandClassifier, title: str = ""):
     """The paper's Fig. 2 for one in-hand localization: (a) RGB, (b) the finger mask (white),
     (c) depth without the hand and (d) surface normals, with the refined pose as a red wireframe
     (and FK x planned grasp in yellow), zoomed on the held block."""

@@ -402,29 +402,20 @@ def capture_map_figure(rows, title: str = "Insertion capture map: in-hand pose k
 
 
 def sensitivity_figure(
-    rows, baseline, title: str = "Soft hand: sensitivity to its least-known parameters"
+    runs: dict, trials: int, title: str = "Soft hand: sensitivity to its least-known parameters"
 ):
-    """Assembly success (%, 95% Wilson bars) of S and SI in each scenario (one panel each) for every
-    run of ``experiments.sensitivity`` (a parameter at half or double its default), beside the
-    default hand on the same trials (``baseline``: the main experiments' rows by scenario)."""
-    from ..experiments import sensitivity as sens
-
-    fig, axes = plt.subplots(1, len(sens.SCENARIOS), figsize=(11, 4.2), sharey=True)
-    # One word per line: the parameters' names are wider than their columns.
-    labels = ["default"] + [
-        f"{p.replace('_', chr(10))}\nx{f:g}" for p in sens.PARAMETERS for f in sens.FACTORS
-    ]
-    for ax, scenario in zip(np.atleast_1d(axes), sens.SCENARIOS):
-        base = {
-            c: [r for r in rs if r["trial"] < sens.TRIALS]
-            for c, rs in by_config(baseline.get(scenario, []), scenario).items()
-        }
-        groups = [base] + [
-            by_config(rows, sens.run_name(scenario, p, f))
-            for p in sens.PARAMETERS
-            for f in sens.FACTORS
+    """Assembly success (%, 95% Wilson bars) of each configuration in each scenario (one panel
+    each) for every run of the soft hand's sensitivity study, the default hand first. ``runs``: by
+    scenario, a list of (parameter or None for the default hand, factor, rows by configuration),
+    as ``experiments.sensitivity.sensitivity_runs`` gives them; ``trials`` per point."""
+    fig, axes = plt.subplots(1, len(runs), figsize=(11, 4.2), sharey=True)
+    for ax, (scenario, points) in zip(np.atleast_1d(axes), runs.items()):
+        # One word per line: the parameters' names are wider than their columns.
+        labels = [
+            "default" if p is None else f"{p.replace('_', chr(10))}\nx{f:g}" for p, f, _ in points
         ]
-        for i, config in enumerate(sens.CONFIGS):
+        groups = [g for _, _, g in points]
+        for i, config in enumerate(groups[0]):
             colour, _, marker = CONFIG_STYLES.get(config, ("black", "-", "o"))
             x = np.arange(len(groups)) + 0.15 * (2 * i - 1)
             rate = [rates(g.get(config, []))["assembly"] for g in groups]
@@ -433,7 +424,7 @@ def sensitivity_figure(
             ax.errorbar(x, y, yerr=err, fmt=marker, color=colour, capsize=3, label=config)
             ax.axhline(y[0], color=colour, linestyle=":", linewidth=0.8)
         ax.set_xticks(np.arange(len(groups)), labels, fontsize=7)
-        ax.set_title(f"{scenario} scenario ({sens.TRIALS} trials per point)")
+        ax.set_title(f"{scenario} scenario ({trials} trials per point)")
         ax.set_ylim(-5, 105)
         ax.grid(axis="y", alpha=0.3)
     np.atleast_1d(axes)[0].set_ylabel("assembly success [%]")

@@ -2,15 +2,15 @@
 text labels that describe a trial's record.
 
 Images are RGB crops of ``WINDOW_PX`` sensor pixels; errors are against simulator truth (mm, deg);
-noise is (x mm, y mm, theta deg) in the picked block's frame.
+noise is (x mm, y mm, theta deg) in the picked block's frame. A record is a trial's
+``trial.record.TrialRecord``, read by its fields only (viz draws what the trial layer hands it).
 """
 
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
 
-from ..trial.configs import check_config
-from ..trial.record import TrialRecord
+from ..configs import check_config
 
 #: Stages pictured, in trial order: (stage key, label). The key is the ``on_stage`` name, except
 #: "final_lift", the "lift" after the insertion (the grasp's own "lift" comes first); "inhand" is
@@ -33,7 +33,7 @@ def error_text(err: dict | None) -> str:
     return "-" if err is None else f"{err['mm']:.1f} mm, {err['deg']:.1f} deg"
 
 
-def noise_text(record: TrialRecord) -> str:
+def noise_text(record) -> str:
     n = record.noise
     return (
         "none"
@@ -42,11 +42,11 @@ def noise_text(record: TrialRecord) -> str:
     )
 
 
-def uses_iol(record: TrialRecord) -> bool:
+def uses_iol(record) -> bool:
     return check_config(record.config)[1]
 
 
-def after_text(record: TrialRecord) -> str:
+def after_text(record) -> str:
     """The in-hand error after IOL, "IOL failed" when Algorithm 2 gave up (the robot went on with
     the planned grasp), "no IOL" for H and S, "-" when the trial ended before it."""
     if not uses_iol(record):
@@ -56,7 +56,7 @@ def after_text(record: TrialRecord) -> str:
     return error_text(record.inhand_error_after)
 
 
-def describe_row(record: TrialRecord) -> str:
+def describe_row(record) -> str:
     """A trial's strip label: configuration, noise, outcome, in-hand errors before / after IOL
     (FK x planned grasp, then Algorithm 2, against the simulator; mm and deg)."""
     return (

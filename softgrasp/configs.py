@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry import PlanarNoise
+from .geometry import PlanarNoise
 
 #: Configurations: hand and whether in-hand object localization (IOL) runs. The hands differ only
 #: in their physics; every other setting is shared.
