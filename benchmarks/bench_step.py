@@ -41,6 +41,7 @@ from bench_trial import specs_of  # the trial specs bench_trial.py times (same f
 
 import softgrasp.trial.run as t_run
 from softgrasp.experiments.assembly import SCENARIO
+from softgrasp.experiments.repeatability import scenario_beliefs
 
 #: column -> Bullet profile zones summed into it (names without their trailing thread digits)
 ZONES = {
@@ -90,7 +91,12 @@ def profile_trial(spec, folder: Path) -> dict[str, dict]:
         state["log"] = c.startStateLogging(c.STATE_LOGGING_PROFILE_TIMINGS, str(state["path"]))
 
     t_run.run_trial(
-        spec.config, spec.seed, SCENARIO[spec.experiment], spec.noise, on_stage=on_stage
+        spec.config,
+        spec.seed,
+        SCENARIO[spec.experiment],
+        spec.noise,
+        X_bar=scenario_beliefs(SCENARIO[spec.experiment]),
+        on_stage=on_stage,
     )
     out: dict[str, dict] = {}
     for stage, path in logs:

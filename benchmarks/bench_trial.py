@@ -42,6 +42,7 @@ import softgrasp.trial.inhand as t_inhand
 import softgrasp.trial.run as t_run
 from softgrasp.camera import RgbdCamera
 from softgrasp.experiments.assembly import SCENARIO, complete_specs, noise_specs
+from softgrasp.experiments.repeatability import scenario_beliefs
 from softgrasp.perception.hand_classifier import HandClassifier
 
 CATEGORIES = ("step", "render", "perception")
@@ -145,6 +146,7 @@ def run_one(spec) -> list[tuple[str, float, dict, int]]:
         spec.seed,
         SCENARIO[spec.experiment],
         spec.noise,
+        X_bar=scenario_beliefs(SCENARIO[spec.experiment]),
         on_stage=lambda stage, world: CLOCK.mark(stage),
     )
     CLOCK.mark("finish")

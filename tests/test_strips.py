@@ -9,6 +9,7 @@ import pytest
 from softgrasp import notebook
 from softgrasp.configs import check_config
 from softgrasp.experiments import strips
+from softgrasp.experiments.repeatability import mean_poses
 from softgrasp.experiments.strips import FIG4_NOISE, stage_strip, window_at
 from softgrasp.trial.run import run_trial
 from softgrasp.viz.strips import STAGE_LABELS, STAGES, WINDOW_PX, after_text, plot_stage_strip
@@ -22,7 +23,7 @@ def si_strip():
 
 def test_taking_pictures_never_changes_the_trial(si_strip):
     record, _ = si_strip
-    plain = run_trial("SI", 0, "noise", FIG4_NOISE)
+    plain = run_trial("SI", 0, "noise", FIG4_NOISE, X_bar=mean_poses())
     for key in (
         "outcome",
         "grasp_outcome",

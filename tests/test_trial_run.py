@@ -13,7 +13,7 @@ from softgrasp.trial.world import noise_scene_poses
 
 
 def test_aligned_insertion_assembles_and_lifts_both_blocks():
-    r = run_trial("S", 0, "noise", None)
+    r = run_trial("S", 0, "noise", None, X_bar=mean_poses())
     assert r.grasped and r.assembled and r.outcome == "assembly"
     assert r.stack_offset_mm < 2.0  # seated directly on top (X_bar_1^0), not one stud over
     lower, upper = np.asarray(r.final_X_WO[1]), np.asarray(r.final_X_WO[0])
@@ -25,15 +25,15 @@ def test_a_large_offset_without_in_hand_localization_fails_the_assembly():
     """8 mm (half a stud pitch) along the brick's length: the closing fingers re-centre the brick
     across its width, not along it, so the planned grasp is 8 mm off and the brick lands on the
     studs (15 mm would seat it one stud over, which the paper's test counts as assembled)."""
-    r = run_trial("S", 0, "noise", (8.0, 0.0, 0.0))
+    r = run_trial("S", 0, "noise", (8.0, 0.0, 0.0), X_bar=mean_poses())
     assert r.grasped and not r.assembled and r.outcome == "grasp_only"
     lower = np.asarray(r.final_X_WO[1])
     assert lower[2, 3] < 0.75 + 0.02  # the lower brick stayed on the table
 
 
 def test_same_seed_and_noise_give_the_same_outcome_and_final_poses():
-    a = run_trial("H", 4, "noise", (5.0, -4.0, 3.0))
-    b = run_trial("H", 4, "noise", (5.0, -4.0, 3.0))
+    a = run_trial("H", 4, "noise", (5.0, -4.0, 3.0), X_bar=mean_poses())
+    b = run_trial("H", 4, "noise", (5.0, -4.0, 3.0), X_bar=mean_poses())
     assert a.outcome == b.outcome and a.outcome in OUTCOMES
     np.testing.assert_array_equal(a.final_X_WO, b.final_X_WO)
 
@@ -66,7 +66,11 @@ def test_stacked_pose_is_directly_on_top_nearest_the_current_orientation():
         (dict(config="H", seed=0, noise=(1, 2)), "three finite numbers"),
         (dict(config="H", seed=0, noise=(1, "a", 2)), "three numbers"),
         (dict(config="H", seed=0, noise=(1, float("inf"), 2)), "three finite numbers"),
-        (dict(config="H", seed=0, noise=(1, 0, 0), sigma_t_mm=-1.0), "non-negative number"),
+        (dict(config="H", seed=0), "needs the blocks' believed poses"),
+        (
+            dict(config="H", seed=0, noise=(1, 0, 0), X_bar=[np.eye(4)] * 2, sigma_t_mm=-1.0),
+            "non-negative number",
+        ),
         (dict(config="H", seed=0, scenario="complete", sigma_t_mm=5.0), "adds no pose noise"),
     ],
 )
@@ -120,7 +124,7 @@ def test_carry_drift_ends_in_free_air_before_the_first_touch_and_the_yield_at_th
         return touching
 
     monkeypatch.setattr(trial_run, "touches_besides", touches_watched)
-    r = run_trial("H", 0, "noise", None, on_stage=watch)
+    r = run_trial("H", 0, "noise", None, X_bar=mean_poses(), on_stage=watch)
     assert r.grasped and order == ["hold", "touch", "contact"]
     assert seen["touched"] and seen["touched"] <= {seen["block"].body, seen["robot"]}
     touched = [t for t, _ in checks]
@@ -134,7 +138,7 @@ def test_carry_drift_ends_in_free_air_before_the_first_touch_and_the_yield_at_th
     assert r.contact_yield["deg"] == pytest.approx(yielded.deg, abs=1e-3)
     assert r.carry_drift["mm"] < 5.0 and r.carry_drift["deg"] < 5.0  # the jaws hold the brick
     assert r.lower_moved["mm"] < 0.05  # nothing touched the other brick
-    missed = run_trial("H", 0, "noise", (0.0, 120.0, 0.0))
+    missed = run_trial("H", 0, "noise", (0.0, 120.0, 0.0), X_bar=mean_poses())
     assert not missed.grasped and missed.carry_drift is None and missed.contact_yield is None
     assert missed.lower_moved is None
 
@@ -151,7 +155,7 @@ def test_lower_moved_is_how_far_the_other_brick_went_before_the_insertion():
             X[0, 3] += 0.020
             set_base_pose(world.client, other.body, X)
 
-    r = run_trial("H", 0, "noise", None, on_stage=shove)
+    r = run_trial("H", 0, "noise", None, X_bar=mean_poses(), on_stage=shove)
     assert r.grasped and not r.assembled
     assert r.lower_moved["mm"] == pytest.approx(20.0, abs=0.5)
 
@@ -176,13 +180,13 @@ def test_a_branched_pair_gives_the_records_of_two_trials_run_alone():
         return a == b
 
     noise = (4.0, -3.0, 5.0)
-    with_iol, without = run_trial_branched("HI", "H", 2, "noise", noise)
+    with_iol, without = run_trial_branched("HI", "H", 2, "noise", noise, X_bar=mean_poses())
     assert with_iol.config == "HI" and without.config == "H"
-    assert same(with_iol, run_trial("HI", 2, "noise", noise))
-    assert same(without, run_trial("H", 2, "noise", noise))
+    assert same(with_iol, run_trial("HI", 2, "noise", noise, X_bar=mean_poses()))
+    assert same(without, run_trial("H", 2, "noise", noise, X_bar=mean_poses()))
     assert without.timings_ms["total"] > without.timings_ms["grasp_hold"]
     with pytest.raises(ValueError, match="two configurations of one hand"):
-        run_trial_branched("HI", "S", 2, "noise", noise)
+        run_trial_branched("HI", "S", 2, "noise", noise, X_bar=mean_poses())
 
 
 def test_an_unknown_in_hand_posture_is_refused_by_name():

@@ -68,6 +68,7 @@ def _finite(text: str) -> float:
 
 def run(args) -> int:
     from ..configs import CONFIGS, SCENARIOS
+    from ..experiments.repeatability import scenario_beliefs
     from ..trial.run import run_trial
 
     if args.config not in CONFIGS:
@@ -77,7 +78,13 @@ def run(args) -> int:
             f"unknown --scenario {args.scenario!r}: choose one of {', '.join(SCENARIOS)}"
         )
     record = run_trial(
-        args.config, args.seed, args.scenario, args.noise, gui=args.gui, sigma_t_mm=args.sigma_t
+        args.config,
+        args.seed,
+        args.scenario,
+        args.noise,
+        gui=args.gui,
+        X_bar=scenario_beliefs(args.scenario),
+        sigma_t_mm=args.sigma_t,
     )
     if args.json:
         print(record.to_json())

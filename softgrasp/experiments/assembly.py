@@ -31,6 +31,7 @@ from ..paths import results_dir
 from ..trial.branch import can_fork
 from ..trial.record import TrialRecord
 from ..trial.run import run_trial, run_trial_branched
+from .repeatability import scenario_beliefs
 from .runner import ResultsFile, TrialSpec, run_trials
 
 NOISE_SERIES_FILE = "noise_series.json"
@@ -212,23 +213,27 @@ def sweep_specs(
 
 def run_spec(spec: TrialSpec) -> TrialRecord:
     """The trial function of ``run_trials`` (module level, so workers can unpickle it)."""
+    scenario = SCENARIO[spec.experiment]
     return run_trial(
         spec.config,
         spec.seed,
-        SCENARIO[spec.experiment],
+        scenario,
         spec.noise,
+        X_bar=scenario_beliefs(scenario),
         sigma_t_mm=dict(spec.extra).get("sigma_t_mm"),
     )
 
 
 def run_spec_branched(spec: TrialSpec, branch: TrialSpec) -> tuple[TrialRecord, TrialRecord]:
     """``run_spec`` of a pair of ``runner.branch_units`` from one grasp (``run_trial_branched``)."""
+    scenario = SCENARIO[spec.experiment]
     return run_trial_branched(
         spec.config,
         branch.config,
         spec.seed,
-        SCENARIO[spec.experiment],
+        scenario,
         spec.noise,
+        X_bar=scenario_beliefs(scenario),
         sigma_t_mm=dict(spec.extra).get("sigma_t_mm"),
     )
 

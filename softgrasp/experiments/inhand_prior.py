@@ -23,6 +23,7 @@ from ..perception.inhand import InHandParams, localize_in_hand
 from ..trial.inhand import in_hand_params, load_hand_classifier
 from ..trial.run import run_trial
 from ..trial.world import process_model
+from .repeatability import scenario_beliefs
 
 #: Complete-scenario scene seeds start here (Table 2 uses 0-99, the sweep and sensitivity less).
 HELD_OUT_SCENE_SEED = 200
@@ -59,10 +60,11 @@ def held_frames(config: str, scenario: str, n: int, progress: bool = True) -> li
             raise _Stop
 
     noise = held_out_noise(n) if scenario == "noise" else [None] * n
+    X_bar = scenario_beliefs(scenario)
     for i in tqdm(range(n), desc=f"{config} {scenario} frames", disable=not progress):
         seed = HELD_OUT_SCENE_SEED + i if scenario == "complete" else i
         try:
-            run_trial(config, seed, scenario, noise[i], on_stage=stop)
+            run_trial(config, seed, scenario, noise[i], X_bar=X_bar, on_stage=stop)
         except _Stop:
             pass
     return records

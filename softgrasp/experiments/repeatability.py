@@ -143,3 +143,9 @@ def mean_poses(path: Path | None = None, p: AssemblyParams = ASSEMBLY) -> list[n
             f"noise_scene: delete it to recompute"
         )
     return [np.asarray(b["X_WO_mean"], dtype=float) for b in data["blocks"]]
+
+
+def scenario_beliefs(scenario: str) -> list[np.ndarray] | None:
+    """What ``trial.run.run_trial`` takes as ``X_bar`` in ``scenario``: the noise scenario's mean
+    poses (``mean_poses``), None in the complete scenario (its beliefs come from Algorithm 1)."""
+    return mean_poses() if scenario == "noise" else None

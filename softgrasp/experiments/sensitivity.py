@@ -20,6 +20,7 @@ from ..results.stats import wilson
 from ..trial.record import TrialRecord
 from ..trial.run import run_trial, run_trial_branched
 from .assembly import SCENARIO, complete_specs, noise_specs, run_experiment_specs
+from .repeatability import scenario_beliefs
 from .runner import ResultsFile, TrialSpec
 
 #: The soft hand's three least-known parameters that act under its solver (``SoftHandParams``
@@ -75,6 +76,7 @@ def run_variant(spec: TrialSpec) -> TrialRecord:
         spec.seed,
         SCENARIO[scenario],
         spec.noise,
+        X_bar=scenario_beliefs(SCENARIO[scenario]),
         hand_params=hand_variant(parameter, factor),
     )
 
@@ -88,6 +90,7 @@ def run_variant_branched(spec: TrialSpec, branch: TrialSpec) -> tuple[TrialRecor
         spec.seed,
         SCENARIO[scenario],
         spec.noise,
+        X_bar=scenario_beliefs(SCENARIO[scenario]),
         hand_params=hand_variant(parameter, factor),
     )
 

@@ -21,6 +21,7 @@ from ..params import GRASP, TABLE
 from ..paths import save_figure
 from ..trial.run import run_trial
 from ..viz.strips import STAGE_LABELS, WINDOW_PX, plot_stage_strip
+from .repeatability import scenario_beliefs
 
 #: The pose noise of the paper's Fig. 4 trial (Sec. 3.1): x mm, y mm, theta deg.
 FIG4_NOISE = (-13.5, 0.6, -12.7)
@@ -114,7 +115,9 @@ def stage_strip(
     noise = check_noise(noise)
     stages = check_stages(stages)
     on_stage, shots = _picture_hook(seed, stages)
-    record = run_trial(config, seed, scenario, noise, on_stage=on_stage)
+    record = run_trial(
+        config, seed, scenario, noise, X_bar=scenario_beliefs(scenario), on_stage=on_stage
+    )
     return record, [(STAGE_LABELS[k], shots[k]) for k in stages if k in shots]
 
 

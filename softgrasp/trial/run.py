@@ -24,7 +24,6 @@ import numpy as np
 
 from ..calibration import load_calibration
 from ..configs import check_config, check_noise, check_scenario, planar_noise
-from ..experiments.repeatability import mean_poses
 from ..geometry import invert, pose_error
 from ..params import ASSEMBLY, GRASP, AssemblyParams
 from ..perception.pregrasp import localize
@@ -46,8 +45,7 @@ def localize_table(world, rng: np.random.Generator, X_WC: np.ndarray):
 
 
 def _check_beliefs(scenario: str, noise, X_bar) -> list[np.ndarray] | None:
-    """The noise scenario's two believed poses as arrays (default the stored mean poses), or a
-    ValueError naming what is wrong."""
+    """The noise scenario's two believed poses as arrays, or a ValueError naming what is wrong."""
     if scenario == "complete":
         if noise is not None and any(noise):
             raise ValueError(
@@ -55,7 +53,10 @@ def _check_beliefs(scenario: str, noise, X_bar) -> list[np.ndarray] | None:
             )
         return None
     if X_bar is None:
-        return mean_poses()
+        raise ValueError(
+            "the noise scenario needs the blocks' believed poses X_bar (left, right): "
+            "experiments.repeatability.mean_poses() gives the paper's"
+        )
     X_bar = [np.asarray(X, dtype=float) for X in X_bar]
     if len(X_bar) != 2 or any(X.shape != (4, 4) for X in X_bar):
         raise ValueError(
@@ -95,8 +96,9 @@ def run_trial(
 ) -> TrialRecord:
     """One assembly trial; returns its ``TrialRecord`` (errors against simulator truth).
 
-    ``X_bar`` (noise scenario only): the two blocks' believed poses X_WO (left = picked, right);
-    default the mean of the footnote-2 localizations, ``experiments.repeatability.mean_poses()``.
+    ``X_bar`` (noise scenario only, and needed there): the two blocks' believed poses X_WO (left =
+    picked, right); the paper's are the means of the footnote-2 localizations, which the experiment
+    layer passes in (``experiments.repeatability.scenario_beliefs``).
     ``noise`` (x mm, y mm, theta deg) perturbs the picked block's pose (Eq. 1-2; default none; the
     ``complete`` scenario takes none).
     ``X_WC`` is the estimated camera pose (default ``data/calibration.json``). ``seed`` seeds the
@@ -201,7 +203,7 @@ def _trial(
         scenario,
         None if noise is None else dict(zip(("dx_mm", "dy_mm", "dtheta_deg"), noise)),
     )
-    laps.lap("setup")  # the checks, the calibration and the noise scenario's mean poses read
+    laps.lap("setup")  # the checks and the calibration read
     # One client per process, reset for every trial (a GUI window gets its own).
     shared = dict(
         model=process_model(), client=None if gui else process_client(), hand_params=hand_params
