@@ -25,8 +25,8 @@ import softgrasp
 ROOT = Path(os.environ.get("SOFTGRASP_LAYERS_ROOT") or Path(softgrasp.__file__).parent)
 
 #: Rank of each top-level name of the package; a module may import ranks at or below its own,
-#: except across the side-by-side pairs of ``APART``. The package itself (``__version__``) is a
-#: foundation.
+#: except across the side-by-side pairs of ``APART``. The package itself (``__version__``) and
+#: ``errors`` (the exception for input a user can fix) are foundations.
 RANK = {
     **dict.fromkeys(
         ("", "geometry", "params", "models", "io", "camera", "paths", "native", "errors"), 0
