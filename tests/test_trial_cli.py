@@ -3,7 +3,7 @@ import json
 import pytest
 
 from softgrasp.cli import main
-from softgrasp.trial.configs import OUTCOMES
+from softgrasp.configs import OUTCOMES
 
 
 @pytest.mark.slow

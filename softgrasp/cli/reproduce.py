@@ -37,7 +37,7 @@ def positive_int(text: str) -> int:
 
 def config_list(text: str) -> str:
     """An argparse type: comma-separated configurations, each one of H, HI, S, SI."""
-    from ..trial.configs import CONFIGS
+    from ..configs import CONFIGS
 
     names = [c.strip() for c in text.split(",") if c.strip()]
     unknown = [c for c in names if c not in CONFIGS]

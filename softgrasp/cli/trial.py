@@ -7,7 +7,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..trial.configs import CONFIGS, SCENARIOS
+from ..configs import CONFIGS, SCENARIOS
 
 
 def add_parser(sub) -> None:
@@ -73,10 +73,17 @@ def _finite(text: str) -> float:
 
 
 def run(args) -> int:
+    from ..experiments.repeatability import scenario_beliefs
     from ..trial.run import run_trial
 
     record = run_trial(
-        args.config, args.seed, args.scenario, args.noise, gui=args.gui, sigma_t_mm=args.sigma_t
+        args.config,
+        args.seed,
+        args.scenario,
+        args.noise,
+        gui=args.gui,
+        X_bar=scenario_beliefs(args.scenario),
+        sigma_t_mm=args.sigma_t,
     )
     if args.json:
         print(record.to_json())

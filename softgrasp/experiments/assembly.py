@@ -23,16 +23,16 @@ from pathlib import Path
 
 import numpy as np
 
+from ..configs import CONFIGS, check_config
 from ..errors import InputError
 from ..geometry import sample_planar_noise
 from ..io import write_json
 from ..params import ASSEMBLY, AssemblyParams
 from ..paths import results_dir
 from ..trial.branch import can_fork
-from ..trial.configs import CONFIGS, check_config
 from ..trial.record import TrialRecord
 from ..trial.run import run_trial, run_trial_branched
-from .repeatability import mean_poses
+from .repeatability import mean_poses, scenario_beliefs
 from .runner import ResultsFile, TrialSpec, run_trials
 
 NOISE_SERIES_FILE = "noise_series.json"
@@ -214,23 +214,27 @@ def sweep_specs(
 
 def run_spec(spec: TrialSpec) -> TrialRecord:
     """The trial function of ``run_trials`` (module level, so workers can unpickle it)."""
+    scenario = SCENARIO[spec.experiment]
     return run_trial(
         spec.config,
         spec.seed,
-        SCENARIO[spec.experiment],
+        scenario,
         spec.noise,
+        X_bar=scenario_beliefs(scenario),
         sigma_t_mm=dict(spec.extra).get("sigma_t_mm"),
     )
 
 
 def run_spec_branched(spec: TrialSpec, branch: TrialSpec) -> tuple[TrialRecord, TrialRecord]:
     """``run_spec`` of a pair of ``runner.branch_units`` from one grasp (``run_trial_branched``)."""
+    scenario = SCENARIO[spec.experiment]
     return run_trial_branched(
         spec.config,
         branch.config,
         spec.seed,
-        SCENARIO[spec.experiment],
+        scenario,
         spec.noise,
+        X_bar=scenario_beliefs(scenario),
         sigma_t_mm=dict(spec.extra).get("sigma_t_mm"),
     )
 

@@ -34,8 +34,8 @@ from pathlib import Path
 
 from tqdm.auto import tqdm
 
+from ..configs import check_config
 from ..errors import InputError
-from ..trial.configs import check_config
 from ..trial.record import TrialRecord
 from .provenance import provenance
 

@@ -15,12 +15,13 @@ from pathlib import Path
 
 from ..params import SOFT_HAND
 from ..paths import results_dir
+from ..results.outcomes import by_config
+from ..results.stats import wilson
 from ..trial.record import TrialRecord
 from ..trial.run import run_trial, run_trial_branched
 from .assembly import SCENARIO, complete_specs, noise_specs, run_experiment_specs
+from .repeatability import mean_poses, scenario_beliefs
 from .runner import ResultsFile, TrialSpec
-from .stats import wilson
-from .tables import by_config
 
 #: The soft hand's three least-known parameters that act under its solver (``SoftHandParams``
 #: fields; none measured on this hand): the fingers' and the post's friction on ABS, and the
@@ -75,6 +76,7 @@ def run_variant(spec: TrialSpec) -> TrialRecord:
         spec.seed,
         SCENARIO[scenario],
         spec.noise,
+        X_bar=scenario_beliefs(SCENARIO[scenario]),
         hand_params=hand_variant(parameter, factor),
     )
 
@@ -88,6 +90,7 @@ def run_variant_branched(spec: TrialSpec, branch: TrialSpec) -> tuple[TrialRecor
         spec.seed,
         SCENARIO[scenario],
         spec.noise,
+        X_bar=scenario_beliefs(SCENARIO[scenario]),
         hand_params=hand_variant(parameter, factor),
     )
 
@@ -100,6 +103,7 @@ def results_file(path: Path | None = None) -> ResultsFile:
 def run_sensitivity(trials: int = TRIALS, workers: int = 1, scheduler=None, progress=True):
     """Run (or resume) every trial into ``data/results/sensitivity.csv``; the ResultsFile, the
     number of trials run now and their rate (trials/s)."""
+    mean_poses()  # (re)computed here once, not by every worker
     return run_experiment_specs(
         specs(trials),
         run_variant,
@@ -109,6 +113,27 @@ def run_sensitivity(trials: int = TRIALS, workers: int = 1, scheduler=None, prog
         progress,
         run_variant_branched,
     )
+
+
+def sensitivity_runs(
+    rows: list[dict], baseline: dict[str, list[dict]], trials: int = TRIALS
+) -> dict[str, list[tuple[str | None, float, dict[str, list[dict]]]]]:
+    """By scenario, every run as (parameter, factor, rows of each of ``CONFIGS``): first the default
+    hand (parameter None, factor 1: ``baseline``, the main experiments' rows by scenario, their
+    first ``trials`` trials), then each parameter at each factor, from ``rows``."""
+    out = {}
+    for scenario in SCENARIOS:
+        base = {
+            c: [r for r in rs if r["trial"] < trials]
+            for c, rs in by_config(baseline.get(scenario, []), scenario).items()
+        }
+        groups = [(None, 1.0, base)] + [
+            (name, f, by_config(rows, run_name(scenario, name, f)))
+            for name in PARAMETERS
+            for f in FACTORS
+        ]
+        out[scenario] = [(name, f, {c: g.get(c, []) for c in CONFIGS}) for name, f, g in groups]
+    return out
 
 
 def sensitivity_table(
@@ -130,14 +155,8 @@ def sensitivity_table(
             out.append(str(wilson(sum(r["assembled"] for r in rs), n)))
         return " | ".join(out)
 
-    for scenario in SCENARIOS:
-        base = {
-            c: [r for r in rs if r["trial"] < trials]
-            for c, rs in by_config(baseline.get(scenario, []), scenario).items()
-        }
-        lines.append(f"| {scenario} | (default) | 1 | {cells(base)} |")
-        for name in PARAMETERS:
-            for f in FACTORS:
-                group = by_config(rows, run_name(scenario, name, f))
-                lines.append(f"| {scenario} | {name} | {f:g} | {cells(group)} |")
+    for scenario, runs in sensitivity_runs(rows, baseline, trials).items():
+        for name, f, group in runs:
+            what = "| (default) | 1" if name is None else f"| {name} | {f:g}"
+            lines.append(f"| {scenario} {what} | {cells(group)} |")
     return "\n".join(lines) + "\n"

@@ -11,10 +11,10 @@ import json
 import textwrap
 from pathlib import Path
 
-from . import paper_numbers as paper
+from ..results import paper_numbers as paper
+from ..results.outcomes import by_config, rates
 from .assembly import results_file
 from .repeatability import MEAN_POSES_FILE
-from .tables import by_config, rates
 
 BEGIN = "<!-- results:begin -->"
 END = "<!-- results:end -->"
