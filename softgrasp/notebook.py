@@ -320,3 +320,17 @@ def results_summary(noise_rows: list[dict], complete_rows: list[dict]) -> str:
         )
         out.append(f"* **{title}**, assembly: {cells}.")
     return "\n".join(out)
+
+
+def stale_note(rows: list[dict], study: str) -> str | None:
+    """A line saying that ``rows`` (a study's results) were run by other code than this checkout's,
+    and how to rerun them; None when every row is of this code."""
+    from .experiments.provenance import provenance
+
+    older = sorted({r["version"] for r in rows if r["version"] != provenance()})
+    if not older:
+        return None
+    return (
+        f"{study}: {sum(r['version'] != provenance() for r in rows)} of {len(rows)} rows were run "
+        f"by other code ({', '.join(older)}; this is {provenance()}): `make studies` reruns them"
+    )

@@ -96,3 +96,14 @@ def test_carry_drift_against_draw_plots_each_carried_trial_at_its_draw():
     dots = panels[2].collections[0]
     assert np.allclose(dots.get_offsets(), [[20.0, 1.0], [30.0, 1.5]])  # |x|, drift: k = 2, 3
     assert np.allclose(dots.get_array(), [30.0, 45.0])  # |yaw| as the colour
+
+
+def test_a_study_run_by_other_code_says_so_and_how_to_rerun_it():
+    from softgrasp.experiments.provenance import provenance
+    from softgrasp.notebook import stale_note
+
+    rows = [{"version": provenance()}, {"version": "0.13.0"}, {"version": "0.13.0"}]
+    note = stale_note(rows, "sweep")
+    assert note.startswith("sweep: 2 of 3 rows were run by other code (0.13.0;")
+    assert "make studies" in note
+    assert stale_note(rows[:1], "sweep") is None
