@@ -5,8 +5,9 @@
 Samples ``--rows`` rows of ``data/results/{noise,complete,sweep}.csv`` (the baseline: what the
 committed code wrote), spread evenly over every (experiment, configuration) cell, reruns each
 trial from its spec with the code as it is now, and prints:
-  * outcome agreement (target: 100 % for a change that keeps behaviour, at least 98 % for one that
-    may change it), and how many rows agree in every column but the time;
+  * outcome agreement (100 % for a change that keeps behaviour; for one that may change it, the
+    chaotic floor of ``--null-change`` is what it can be held to, not 100 %), and how many rows
+    agree in every column but the time;
   * per (experiment, configuration) cell: the stored assembly rate of the sampled rows against the
     rerun's, and whether the rerun's rate lies inside the stored rate's 95 % Wilson interval;
   * the wall time per trial, stored against now (the ratio is the speed-up).
@@ -24,6 +25,12 @@ gives every row, in every column, in this process and in a Dask worker alike.
 ``--null-change`` reruns the same rows with gravity 1 ppm stronger (the difference between 0 and
 3 m above sea level): a change no outcome should depend on. Its agreement is the chaotic floor,
 what a behaviour-preserving physics change can be expected to reach on the same rows.
+
+``--judge`` judges a physics change (the code as it is now, against the stored rows of the code
+before it) in one run: it reruns the rows with the code as it is and again with the null change,
+and accepts the change when no cell's assembly count moves from the stored rows by more than the
+largest move the null change makes from the rerun, and every cell's Wilson interval of the rerun
+overlaps the stored one's.
 """
 
 from __future__ import annotations
@@ -130,9 +137,18 @@ def main() -> None:
         action="store_true",
         help="rerun every sampled row with its partner (X and XI) as one pair from one grasp",
     )
+    ap.add_argument(
+        "--judge",
+        action="store_true",
+        help="rerun with the code as it is and with the null change, and judge the change by the "
+        "null change's floor and the Wilson intervals",
+    )
     args = ap.parse_args()
     if args.branched and args.null_change:
         ap.error("--branched reruns the code as it is: drop --null-change")
+    if args.judge:
+        judge(args)
+        return
     trial = run_spec_null_change if args.null_change else run_spec
     if not args.dask:
         compare(args, trial, None)
@@ -143,11 +159,9 @@ def main() -> None:
         compare(args, trial, cluster.scheduler_address)
 
 
-def compare(args, trial, scheduler: str | None) -> None:
-    """Rerun the sampled rows with ``trial`` (locally, or on ``scheduler``) and print the agreement."""
-    stored = sample_rows(args.rows, args.seed)
-    if args.branched:
-        stored = with_partners(stored)
+def rerun_rows(stored, trial, workers: int, scheduler=None, branched=False) -> dict[tuple, dict]:
+    """The ``stored`` rows rerun with ``trial`` into a scratch folder, by (experiment, config,
+    trial)."""
     by_exp: dict[str, list[dict]] = defaultdict(list)
     for r in stored:
         by_exp[r["experiment"]].append(r)
@@ -160,12 +174,58 @@ def compare(args, trial, scheduler: str | None) -> None:
                 [spec_of(r) for r in rows],
                 trial,
                 out,
-                workers=args.workers,
+                workers=workers,
                 scheduler=scheduler,
-                branched_fn=run_spec_branched if args.branched else None,
+                branched_fn=run_spec_branched if branched else None,
             )
             rerun.update({(r["experiment"], r["config"], r["trial"]): r for r in out.rows})
+    return rerun
 
+
+def judge(args) -> None:
+    """Print each cell's assembly count stored, rerun now and rerun with the null change, and
+    whether the change stays within the null change's floor and the Wilson intervals."""
+    stored = sample_rows(args.rows, args.seed)
+    now = rerun_rows(stored, run_spec, args.workers)
+    null = rerun_rows(stored, run_spec_null_change, args.workers)
+    cells: dict[tuple[str, str], list[dict]] = defaultdict(list)
+    for r in stored:
+        cells[(r["experiment"], r["config"])].append(r)
+    key = lambda r: (r["experiment"], r["config"], r["trial"])  # noqa: E731
+    moves, floor, overlap = [], [], True
+    print(f"\n{len(stored)} stored rows: assembled, stored -> now (null change of now)")
+    for (name, config), rows in sorted(cells.items()):
+        k_old = sum(r["assembled"] for r in rows)
+        k_now = sum(now[key(r)]["assembled"] for r in rows)
+        k_null = sum(null[key(r)]["assembled"] for r in rows)
+        a, b = wilson(k_old, len(rows)), wilson(k_now, len(rows))
+        overlaps = a.low <= b.high and b.low <= a.high
+        overlap &= overlaps
+        moves.append(abs(k_now - k_old))
+        floor.append(abs(k_null - k_now))
+        print(
+            f"  {name:8s} {config:2s}: {k_old} -> {k_now} ({k_null}) of {len(rows)}; "
+            f"move {k_now - k_old:+d}, null move {k_null - k_now:+d}; "
+            f"intervals overlap: {'yes' if overlaps else 'NO'}"
+        )
+    flips = sum(now[key(r)]["outcome"] != null[key(r)]["outcome"] for r in stored)
+    agree = sum(now[key(r)]["outcome"] == r["outcome"] for r in stored)
+    print(
+        f"outcomes: {agree}/{len(stored)} agree with the stored rows; the null change flips {flips}"
+    )
+    ok = max(moves) <= max(floor) and overlap
+    print(
+        f"largest cell move {max(moves)}, null floor {max(floor)}; every interval overlaps: "
+        f"{'yes' if overlap else 'NO'} -> change {'accepted' if ok else 'NOT accepted'}"
+    )
+
+
+def compare(args, trial, scheduler: str | None) -> None:
+    """Rerun the sampled rows with ``trial`` (locally, or on ``scheduler``) and print the agreement."""
+    stored = sample_rows(args.rows, args.seed)
+    if args.branched:
+        stored = with_partners(stored)
+    rerun = rerun_rows(stored, trial, args.workers, scheduler, args.branched)
     change = " with gravity 1 ppm stronger (--null-change)" if args.null_change else ""
     change += " on a local Dask cluster" if scheduler else f" with {args.workers} worker(s)"
     change += ", each with its partner as a branched pair" if args.branched else ""
