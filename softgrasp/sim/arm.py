@@ -161,6 +161,11 @@ def interpolate_poses(
     return out
 
 
+def _floats(v) -> list[float]:
+    """A vector's entries as Python floats, exactly."""
+    return v.tolist() if isinstance(v, np.ndarray) else [float(x) for x in v]
+
+
 def default_joint_offsets(p: ArmParams = ARM) -> np.ndarray:
     """The fixed robot's encoder offsets (7,), radians: N(0, sigma^2) from ``joint_offset_seed``."""
     rng = np.random.default_rng(p.joint_offset_seed)
@@ -313,6 +318,8 @@ class Arm:
         # The servo's fixed arguments, built once (``command`` runs every physics step).
         self._servo = (list(p.max_torque), [p.position_gain] * 7, [p.velocity_gain] * 7)
         self._set_motors = client.setJointMotorControlArray
+        self._position_control = client.POSITION_CONTROL
+        self._offsets = self.joint_offsets.tolist()
         q0 = np.array(p.home if q0 is None else q0, dtype=float)
         for j, qj in zip(self.joints, q0 - self.joint_offsets):
             client.resetJointState(self.body, j, float(qj))
@@ -323,15 +330,16 @@ class Arm:
         return np.array(self.params.home)
 
     def command(self, q, dq=None) -> None:
-        """Servo the measured joint angles to q (7,), with feed-forward joint speeds dq."""
-        target = np.asarray(q, dtype=float) - self.joint_offsets
+        """Servo the measured joint angles to q (7,), with feed-forward joint speeds dq. Plain
+        floats (it runs every physics step of a move; the same subtraction as on arrays)."""
+        target = [qj - off for qj, off in zip(_floats(q), self._offsets)]
         forces, kp, kv = self._servo
         self._set_motors(
             self.body,
             self.joints,
-            self.client.POSITION_CONTROL,
-            targetPositions=target.tolist(),
-            targetVelocities=[0.0] * 7 if dq is None else np.asarray(dq, dtype=float).tolist(),
+            self._position_control,
+            targetPositions=target,
+            targetVelocities=[0.0] * 7 if dq is None else _floats(dq),
             forces=forces,
             positionGains=kp,
             velocityGains=kv,

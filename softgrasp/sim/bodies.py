@@ -5,6 +5,8 @@ Positions are world-frame metres; orientations enter pybullet as xyzw quaternion
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -39,16 +41,18 @@ def link_pose(client, body: int, link: int) -> np.ndarray:
     the next step, so a query between steps changed the simulation at rounding level, enough to
     turn a marginal grasp's outcome (the jaws' worlds, without it, were unaffected). ``RobotWorld``
     and the hand rig (``hand_rig.Rig``) therefore refresh them after every step
-    (``refresh_link_frames``): PatchTorsion reads current spins, and a query finds the frames
+    (``link_frame_refresher``): PatchTorsion reads current spins, and a query finds the frames
     current and changes nothing."""
     s = client.getLinkState(body, link, computeForwardKinematics=True)
     return pose_from_pybullet(s[4], s[5])
 
 
-def refresh_link_frames(client, body: int, link: int = 0) -> None:
-    """Recompute every cached link frame of multibody ``body`` from its joint state (see
-    ``link_pose``); any ``link`` of the body does."""
-    client.getLinkState(body, link, computeForwardKinematics=True)
+def link_frame_refresher(client, body: int, link: int = 0):
+    """A call without arguments that recomputes every cached link frame of multibody ``body``
+    from its joint state (see ``link_pose``; any ``link`` of the body does): pybullet's own
+    function bound once, for the per-step loops (a client attribute is a new callable each time
+    it is read, and a Python wrapper's frame costs as much as the query's argument parsing)."""
+    return functools.partial(client.getLinkState, body, link, computeForwardKinematics=True)
 
 
 def X_link_com(client, body: int) -> np.ndarray:

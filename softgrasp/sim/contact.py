@@ -20,6 +20,7 @@ Pitfall (pybullet 3.2): a ``changeDynamics`` call that passes ``collisionMargin`
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -143,6 +144,14 @@ class PatchTorsion:
         self.state: dict[tuple[int, int], tuple[float, float, float]] = {}
         self._inertia: dict[int, tuple | None] = {}  # body -> principal moments, or None
         self._world = client.WORLD_FRAME
+        # pybullet's functions bound once (``before_step`` runs every physics step, and a client
+        # attribute is a new callable each time it is read).
+        self._contacts = functools.partial(client.getContactPoints, bodyA=body)
+        self._link_states = client.getLinkStates
+        self._base_velocity = client.getBaseVelocity
+        self._base_pose = client.getBasePositionAndOrientation
+        self._matrix = client.getMatrixFromQuaternion
+        self._torque = client.applyExternalTorque
 
     def _principal_inertia(self, other: int):
         """A movable body's principal moments (kg m^2) about its centre of mass; None if static."""
@@ -155,7 +164,7 @@ class PatchTorsion:
         """(pad link, body) -> [normal force N, force-weighted normal on the body] of every pad link
         pressing on a movable body, from the last step's contact points."""
         pads: dict[tuple[int, int], list] = {}
-        for pt in self.client.getContactPoints(bodyA=self.body):
+        for pt in self._contacts():
             link, other, force = pt[3], pt[2], pt[9]
             if force > 0.0 and link in self.links and other != self.body:
                 if self._principal_inertia(other) is None:
@@ -172,7 +181,7 @@ class PatchTorsion:
         """Apply this step's patch torques to the pads and the bodies they press on. Plain floats
         throughout: it runs every physics step, and numpy's per-call cost on 3-vectors would
         dominate it."""
-        c, k, zeta = self.client, self.stiffness, self.damping_ratio
+        k, zeta = self.stiffness, self.damping_ratio
         state, self.state = self.state, {}  # a pair that lost contact starts afresh
         pads = self._pads()
         if not pads:
@@ -182,15 +191,17 @@ class PatchTorsion:
             sharing[other] = sharing.get(other, 0) + 1
         # The pads' own spin: links in one call (pybullet's getLinkStates takes no base, -1).
         links = sorted({link for link, _ in pads if link >= 0})
-        states = c.getLinkStates(self.body, links, computeLinkVelocity=1) if links else []
+        states = self._link_states(self.body, links, computeLinkVelocity=1) if links else []
         spin_of_link = {link: s[7] for link, s in zip(links, states)}
         if any(link < 0 for link, _ in pads):
-            spin_of_link[-1] = c.getBaseVelocity(self.body)[1]
+            spin_of_link[-1] = self._base_velocity(self.body)[1]
         body_state = {}
+        matrix, base_pose, base_velocity = self._matrix, self._base_pose, self._base_velocity
         for other in sharing:
-            R = c.getMatrixFromQuaternion(c.getBasePositionAndOrientation(other)[1])
-            body_state[other] = (R, c.getBaseVelocity(other)[1])
+            R = matrix(base_pose(other)[1])
+            body_state[other] = (R, base_velocity(other)[1])
         on_body = {other: [0.0, 0.0, 0.0] for other in sharing}
+        apply_torque, world = self._torque, self._world
         for (link, other), (force, nx, ny, nz) in pads.items():
             norm = math.sqrt(nx * nx + ny * ny + nz * nz)
             nx, ny, nz = nx / norm, ny / norm, nz / norm
@@ -229,8 +240,6 @@ class PatchTorsion:
             acc[0] += torque * nx
             acc[1] += torque * ny
             acc[2] += torque * nz
-            c.applyExternalTorque(
-                self.body, link, [-torque * nx, -torque * ny, -torque * nz], self._world
-            )
+            apply_torque(self.body, link, [-torque * nx, -torque * ny, -torque * nz], world)
         for other, tau in on_body.items():
-            c.applyExternalTorque(other, -1, tau, self._world)
+            apply_torque(other, -1, tau, world)

@@ -27,10 +27,10 @@ from ..params import BRICK, TABLE
 from .bodies import (
     create_brick,
     create_table,
+    link_frame_refresher,
     link_pose,
     pose_from_pybullet,
     pose_to_pybullet,
-    refresh_link_frames,
 )
 from .hands import configure_physics, hand_class, urdf_frame_link
 from .scene import connect, quiet_native_output
@@ -156,13 +156,13 @@ class Rig:
         link frames refreshed after it, as ``RobotWorld.step`` does (``bodies.link_pose``)."""
         t = time.process_time()
         before, dt, sim = self.hand.before_step, self.dt, self.client.stepSimulation
-        client, body, link = self.client, self.body, self.tool_link
+        refresh = link_frame_refresher(self.client, self.body, self.tool_link)
         for _ in range(n):
             before(dt)
             if each is not None:
                 each()
             sim()
-            refresh_link_frames(client, body, link)
+            refresh()
         spent = time.process_time() - t
         self.cpu += spent
         self.steps += n

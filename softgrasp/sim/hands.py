@@ -364,6 +364,9 @@ class SoftHand(_Hand):
         )
         self._ordered = self.bend_joints + self.lateral_joints
         self._n_bend = n
+        # The same gains as plain floats, (-k, c) per joint in ``_ordered``: ``before_step`` runs
+        # every physics step, and numpy's per-call cost on 20 joints is most of its Python time.
+        self._gains = list(zip((-self._k).tolist(), self._c.tolist()))
         self._rate_per_s = p.max_pressure_kpa / p.inflate_time
         self._torque_per_kpa = p.torque_per_kpa
         # Bound methods looked up once: the controller runs every step.
@@ -401,12 +404,12 @@ class SoftHand(_Hand):
         rate = self._rate_per_s * dt
         self.pressure_kpa += min(max(self._target_kpa - self.pressure_kpa, -rate), rate)
         states = self._get_states(self.body, self._ordered)
-        n = len(states)
-        q = np.fromiter((s[0] for s in states), float, n)
-        dq = np.fromiter((s[1] for s in states), float, n)
-        tau = -self._k * q - self._c * dq
-        tau[: self._n_bend] += self._torque_per_kpa * self.pressure_kpa
-        self._set_motors(self.body, self._ordered, self._torque_mode, forces=tau.tolist())
+        # Plain floats, each torque the same operations in the same order as the arrays'
+        # -k q - c dq (+ the pressure's torque on a bending joint), so the same bits.
+        tau = [nk * s[0] - c * s[1] for (nk, c), s in zip(self._gains, states)]
+        bend, pressure = self._n_bend, self._torque_per_kpa * self.pressure_kpa
+        tau[:bend] = [t + pressure for t in tau[:bend]]
+        self._set_motors(self.body, self._ordered, self._torque_mode, forces=tau)
         if self.torsion is not None:
             self.torsion.before_step(dt)
 

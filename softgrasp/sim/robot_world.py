@@ -7,7 +7,6 @@ simulation steps; the hand's controller runs before every step. Poses are world 
 
 from __future__ import annotations
 
-import functools
 import time
 from bisect import bisect_left
 from dataclasses import dataclass
@@ -18,7 +17,7 @@ import numpy as np
 from ..camera import look_at
 from ..params import ARM, GRASP, ArmParams
 from .arm import Arm
-from .bodies import refresh_link_frames
+from .bodies import link_frame_refresher
 from .hands import configure_physics, hand_parameters
 from .scene import TabletopScene, grasp_keep_clear
 
@@ -69,8 +68,8 @@ class RobotWorld(TabletopScene):
         # Looked up once: ``step`` runs every physics step (a client attribute is a new callable each
         # time it is read).
         self._step_simulation = self.client.stepSimulation
-        self._refresh_link_frames = functools.partial(
-            refresh_link_frames, self.client, self.arm.body, self.arm.tool_link
+        self._refresh_link_frames = link_frame_refresher(
+            self.client, self.arm.body, self.arm.tool_link
         )
         self._refresh_link_frames()
 
@@ -175,11 +174,17 @@ class RobotWorld(TabletopScene):
         profile = Trapezoid(float(tau[-1]), self.arm_params.ramp_time)
         duration, dt, command, step = profile.duration, self.dt, self.arm.command, self.step
         n = max(1, int(np.ceil(duration / dt)))
+        # Per step in plain floats: the same operations as on the arrays, without numpy's
+        # per-call cost on 7-vectors.
+        waypoints, speeds = qs.tolist(), speeds.tolist()
         for k in range(1, n + 1):
             s, rate = profile.at(min(k * dt, duration))
             i = min(max(bisect_left(arrivals, s) - 1, 0), last)
-            dq = speeds[i]
-            command(qs[i] + (s - tau[i]) * dq, dq * rate if k < n else None)
+            dq, ds = speeds[i], s - arrivals[i]
+            command(
+                [qj + ds * vj for qj, vj in zip(waypoints[i], dq)],
+                [vj * rate for vj in dq] if k < n else None,
+            )
             step()
             if stop is not None and k % check_every == 0 and stop():
                 self.arm.command(self.arm.measured_q())
