@@ -6,6 +6,7 @@ Positions are world-frame metres; orientations enter pybullet as xyzw quaternion
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -24,11 +25,26 @@ def pose_to_pybullet(X: np.ndarray) -> tuple[list[float], list[float]]:
 
 
 def pose_from_pybullet(position, quaternion) -> np.ndarray:
-    """4x4 pose from pybullet's (position, xyzw quaternion)."""
-    X = np.eye(4)
-    X[:3, :3] = Rotation.from_quat(quaternion).as_matrix()
-    X[:3, 3] = position
-    return X
+    """4x4 pose from pybullet's (position, xyzw quaternion). The rotation is scipy's
+    ``Rotation.from_quat(quaternion).as_matrix()``, operation for operation in plain floats (the
+    same bits; ``tests/test_bodies.py``) at a tenth of its cost: scoring, the clutch and the
+    guards read poses between steps."""
+    x, y, z, w = quaternion
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    if norm == 0.0:
+        raise ValueError(f"a quaternion of non-zero norm is needed, got {quaternion}")
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    x2, y2, z2, w2 = x * x, y * y, z * z, w * w
+    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
+    px, py, pz = position
+    return np.array(
+        [
+            [x2 - y2 - z2 + w2, 2 * (xy - zw), 2 * (xz + yw), px],
+            [2 * (xy + zw), -x2 + y2 - z2 + w2, 2 * (yz - xw), py],
+            [2 * (xz - yw), 2 * (yz + xw), -x2 - y2 + z2 + w2, pz],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
 
 
 def link_pose(client, body: int, link: int) -> np.ndarray:

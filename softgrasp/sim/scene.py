@@ -31,6 +31,7 @@ from .bodies import (
     create_floor,
     create_table,
     floor_plane,
+    X_link_com,
     get_base_pose,
     table_plane,
 )
@@ -199,6 +200,7 @@ class TabletopScene:
         """Rebuild the world from nothing and place bricks at ``poses``."""
         c = self.client
         c.resetSimulation()
+        self._X_com_link: dict[int, np.ndarray] = {}  # body -> its base frame in its COM frame
         c.setGravity(0, 0, -PHYSICS.gravity)
         set_physics(c, PHYSICS.time_step, PHYSICS.solver_iterations)
         # Floor and table are traced, not rasterized, except for the eyes of a GUI window.
@@ -237,7 +239,11 @@ class TabletopScene:
 
     def X_WO(self, block: Block) -> np.ndarray:
         """The brick's true pose in the world."""
-        return get_base_pose(self.client, block.body)
+        X_com_link = self._X_com_link.get(block.body)
+        if X_com_link is None:  # read once per world: it never changes (``get_base_pose``)
+            X_com_link = np.linalg.inv(X_link_com(self.client, block.body))
+            self._X_com_link[block.body] = X_com_link
+        return get_base_pose(self.client, block.body, X_com_link)
 
     def truth(self) -> dict:
         """Ground truth in the ``truth.json`` layout."""
