@@ -187,13 +187,18 @@ def floor_plane(body: int) -> PlaneSurface:
     return PlaneSurface(0.0, FLOOR_RGBA, body)
 
 
-def create_brick(client, model: Model, X_WO: np.ndarray, rgba, d: BrickDims = BRICK) -> int:
-    """A dynamic brick: compound collision of its primitives (studs and tubes included, so
-    stacking is decided by contact), the CSG mesh as its visual shape."""
-    if model.primitives is None:
-        raise ValueError(
-            f"model {model.name!r} has no physics primitives (only procedural models do)"
-        )
+#: Per model (by identity, with the arrays it was built from): the arguments ``create_brick``
+#: passes to pybullet, as lists. Converting the mesh costs ~30 ms a brick, and a worker process
+#: builds every trial's bricks from its one model (``trial.world.process_model``).
+_BRICK_SHAPES: dict[int, tuple] = {}
+
+
+def _brick_shapes(client, model: Model) -> tuple[dict, dict]:
+    """(collision shape arguments, visual mesh arguments) of a brick of ``model``, built once."""
+    key = id(model)
+    entry = _BRICK_SHAPES.get(key)
+    if entry is not None and entry[0] is model and entry[1] is model.vertices:
+        return entry[2], entry[3]
     types, radii, halves, lengths, centres = [], [], [], [], []
     for p in model.primitives:
         types.append(client.GEOM_BOX if p.kind == "box" else client.GEOM_CYLINDER)
@@ -201,20 +206,34 @@ def create_brick(client, model: Model, X_WO: np.ndarray, rgba, d: BrickDims = BR
         radii.append(p.size[0])
         lengths.append(p.size[2])
         centres.append(list(p.centre))
-    col = client.createCollisionShapeArray(
-        types, radii=radii, halfExtents=halves, lengths=lengths, collisionFramePositions=centres
+    collision = dict(
+        shapeTypes=types,
+        radii=radii,
+        halfExtents=halves,
+        lengths=lengths,
+        collisionFramePositions=centres,
     )
     # Unshared vertices with face normals: flat shading keeps the studs' edges visible.
     tri = model.vertices[model.triangles].reshape(-1, 3)
     n = np.cross(tri[1::3] - tri[0::3], tri[2::3] - tri[0::3])
     n = np.repeat(n / np.linalg.norm(n, axis=1, keepdims=True), 3, axis=0)
-    vis = client.createVisualShape(
-        client.GEOM_MESH,
-        vertices=tri.tolist(),
-        normals=n.tolist(),
-        indices=list(range(len(tri))),
-        rgbaColor=list(rgba),
-    )
+    visual = dict(vertices=tri.tolist(), normals=n.tolist(), indices=list(range(len(tri))))
+    if len(_BRICK_SHAPES) >= 8:
+        _BRICK_SHAPES.clear()
+    _BRICK_SHAPES[key] = (model, model.vertices, collision, visual)
+    return collision, visual
+
+
+def create_brick(client, model: Model, X_WO: np.ndarray, rgba, d: BrickDims = BRICK) -> int:
+    """A dynamic brick: compound collision of its primitives (studs and tubes included, so
+    stacking is decided by contact), the CSG mesh as its visual shape."""
+    if model.primitives is None:
+        raise ValueError(
+            f"model {model.name!r} has no physics primitives (only procedural models do)"
+        )
+    collision, visual = _brick_shapes(client, model)
+    col = client.createCollisionShapeArray(**collision)
+    vis = client.createVisualShape(client.GEOM_MESH, rgbaColor=list(rgba), **visual)
     pos, quat = pose_to_pybullet(X_WO)
     body = client.createMultiBody(
         d.mass, col, vis, pos, quat, baseInertialFramePosition=model.centre_of_mass().tolist()
