@@ -32,6 +32,7 @@ class AssemblyWorld(RobotWorld):
     def reset(self, poses) -> None:
         super().reset(poses)
         self._steps = 0
+        self._base_pose = self.client.getBasePositionAndOrientation  # bound once: every 4 steps
         self.clutches = [
             Clutch(self.client, a.body, b.body)
             for a in self.blocks
@@ -52,13 +53,12 @@ class AssemblyWorld(RobotWorld):
     def _update_clutches(self) -> None:
         """Update the clutches of bricks stacked near each other (a cheap test of their centres
         first: the clutch's own seating test is exact but costs a pose conversion per brick)."""
-        pos = {
-            b.body: np.array(self.client.getBasePositionAndOrientation(b.body)[0])
-            for b in self.blocks
-        }
+        base_pose = self._base_pose
+        pos = {b.body: base_pose(b.body)[0] for b in self.blocks}
         for clutch in self.clutches:
-            d = pos[clutch.upper] - pos[clutch.lower]
-            near = np.hypot(d[0], d[1]) < BRICK.length and 0.0 < d[2] < 2 * BRICK.height
+            (ux, uy, uz), (lx, ly, lz) = pos[clutch.upper], pos[clutch.lower]
+            dz = uz - lz  # plain floats: the same differences as on arrays, at a tenth the cost
+            near = np.hypot(ux - lx, uy - ly) < BRICK.length and 0.0 < dz < 2 * BRICK.height
             if clutch.engaged or near:
                 clutch.update()
 
