@@ -265,13 +265,17 @@ class TabletopScene:
         noise: str = "kinect",
         rng: np.random.Generator | None = None,
         light: LightParams = LIGHT,
+        segmentation: bool = True,
     ) -> Frame:
-        """An RGB-D frame from the mounted sensor; noise drawn from ``rng`` (the scene's by default)."""
+        """An RGB-D frame from the mounted sensor; noise drawn from ``rng`` (the scene's by default).
+        ``segmentation=False`` leaves the renderer's truth out (``seg_body``, ``seg_link`` None):
+        the same colour and depth, for a frame only perception reads."""
         return self.camera.render(
             self.client,
             noise=noise,
             rng=rng if rng is not None else self.rng,
             light=light,
+            segmentation=segmentation,
             planes=self.planes,
         )
 
@@ -296,7 +300,8 @@ def render_seeded_frames(
     out = []
     for seed in seeds:
         with TabletopScene(seed=int(seed), n_blocks=n_blocks, model=model) as scene:
-            frame = scene.render(noise=noise, rng=np.random.default_rng(int(seed)))
-            frame.seg_body = frame.seg_link = None
+            frame = scene.render(
+                noise=noise, rng=np.random.default_rng(int(seed)), segmentation=False
+            )
             out.append((frame, [scene.X_WO(b) for b in scene.blocks]))
     return out

@@ -39,8 +39,9 @@ from .world import AssemblyWorld, nearest_block, noise_scene_poses, process_mode
 
 
 def localize_table(world, rng: np.random.Generator, X_WC: np.ndarray):
-    """Algorithm 1 on one noisy frame of the sensor, with the estimated camera pose X_WC."""
-    frame = world.render(noise="kinect", rng=rng)
+    """Algorithm 1 on one noisy frame of the sensor, with the estimated camera pose X_WC (the
+    renderer's segmentation left out: perception never reads it)."""
+    frame = world.render(noise="kinect", rng=rng, segmentation=False)
     frame.X_WC = X_WC
     return localize(frame, [world.model])
 
