@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/bench_trial.py [--seeds 2] [--configs H HI S SI]
         [--scenarios noise complete] [--cold]
     .venv/bin/python benchmarks/bench_trial.py --one SI noise 3      # one trial, this process only
+    .venv/bin/python benchmarks/bench_trial.py --seeds 2 --baseline [REF]   # before / after
 
 Runs, in this one process, ``--seeds`` seeded trials of every (scenario, configuration) as
 ``experiments.assembly.run_spec`` does (noise: draw i of the stored series, seed i; complete: seed i),
@@ -18,6 +19,13 @@ split into:
 It prints one table of means per trial (ms) and the share of a trial outside step + render
 (target: at most 15 %).
 
+``--baseline REF`` (default 1507d58, the last commit before the cuts of Python around the steps)
+runs the same trials twice, each set in a fresh process with the same harness: on this tree, and
+on REF checked out into a temporary ``git worktree`` (removed afterwards) with ``PYTHONPATH``
+pointing at it. It prints each set's mean wall and CPU time (``time.process_time``) per trial and
+its split per (scenario, configuration), the trials per second of each and the ratio new / old.
+The machine's load moves wall times; CPU time per trial is the steadier figure.
+
 ``--cold`` adds the in-hand stage of trials each run in a fresh process (default SI noise seed 3
 and SI complete seed 3), split further into model preparation (``perception.icp.prepare``) and
 loading the finger classifier, to show what a first trial in a process pays for.
@@ -27,11 +35,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
+import tempfile
 import time
 from collections import defaultdict
 from contextlib import contextmanager
+from pathlib import Path
 
 from pybullet_utils.bullet_client import BulletClient
 
@@ -45,6 +56,9 @@ from softgrasp.experiments.assembly import SCENARIO, complete_specs, noise_specs
 from softgrasp.perception.hand_classifier import HandClassifier
 
 CATEGORIES = ("step", "render", "perception")
+#: ``--baseline``'s default: the last commit before the cuts of the Python around the steps.
+BASELINE = "1507d58"
+REPO = Path(__file__).resolve().parent.parent
 #: Timed only as details of the in-hand stage (they nest inside the categories above).
 DETAILS = ("prepare", "classifier_load")
 
@@ -138,8 +152,10 @@ def install() -> None:
 
 
 def run_one(spec) -> list[tuple[str, float, dict, int]]:
-    """Run one trial as ``run_spec`` does; its stages as (stage, wall s, seconds per category, steps)."""
+    """Run one trial as ``run_spec`` does; its stages as (stage, wall s, seconds per category, steps),
+    the trial's CPU time (s) under the pseudo-category "cpu" of its last stage."""
     CLOCK.reset()
+    cpu = time.process_time()
     t_run.run_trial(
         spec.config,
         spec.seed,
@@ -148,6 +164,7 @@ def run_one(spec) -> list[tuple[str, float, dict, int]]:
         on_stage=lambda stage, world: CLOCK.mark(stage),
     )
     CLOCK.mark("finish")
+    CLOCK.stages[-1][2]["cpu"] = time.process_time() - cpu
     return CLOCK.stages
 
 
@@ -203,6 +220,94 @@ def table(results: dict) -> float:
     return share
 
 
+def totals(results: dict) -> dict:
+    """(scenario, config) -> mean ms per trial of wall, cpu, steps and each category."""
+    out = {}
+    for key, trials in results.items():
+        t = defaultdict(float)
+        for stages in trials:
+            for _, wall, spent, steps in stages:
+                t["wall"] += wall
+                t["steps"] += steps
+                for k, v in spent.items():
+                    t[k] += v
+        n = len(trials)
+        out[key] = {k: (v / n if k == "steps" else 1e3 * v / n) for k, v in t.items()}
+        out[key]["n"] = n
+    return out
+
+
+def compare(old: dict, new: dict) -> None:
+    """Print both runs' means per trial (old > new) and the ratios new / old."""
+    cols = ("wall", "cpu", "step", "render", "percep", "other")
+    print("mean ms per trial, old > new; ratio new/old of cpu and other")
+    print(
+        f"{'':13s}{'steps':>6s}" + "".join(f"{c:>12s}" for c in cols) + f"{'cpu':>6s}{'other':>6s}"
+    )
+    sums = {"old": defaultdict(float), "new": defaultdict(float)}
+    for key in old:
+        o, n = dict(old[key]), dict(new[key])
+        for name, t in (("old", o), ("new", n)):
+            t["percep"] = t.get("perception", 0.0)
+            t["other"] = t["wall"] - sum(t.get(c, 0.0) for c in CATEGORIES)
+            for c in ("wall", "cpu"):
+                sums[name][c] += t[c] * t["n"]
+            sums[name]["n"] += t["n"]
+        print(
+            f"{key[0]:9s}{key[1]:4s}{n['steps']:6.0f}"
+            + "".join(f"{o.get(c, 0.0):7.0f}>{n.get(c, 0.0):4.0f}" for c in cols)
+            + f"{n['cpu'] / o['cpu']:6.2f}{n['other'] / max(o['other'], 1e-9):6.2f}"
+        )
+    o, n = sums["old"], sums["new"]
+    print(
+        f"trials/s on one core: old {1e3 * o['n'] / o['wall']:.3f}, new {1e3 * n['n'] / n['wall']:.3f}"
+        f" (x{o['wall'] / n['wall']:.2f}) by wall time; old {1e3 * o['n'] / o['cpu']:.3f}, new "
+        f"{1e3 * n['n'] / n['cpu']:.3f} (x{o['cpu'] / n['cpu']:.2f}) by CPU time"
+    )
+
+
+def run_set(tree: Path, argv: list[str]) -> dict:
+    """This harness, in a fresh process, on the package of ``tree``; its ``totals``."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "totals.json"
+        env = dict(os.environ, PYTHONPATH=str(tree))
+        subprocess.run(
+            [sys.executable, __file__, *argv, "--json", str(out)],
+            check=True,
+            cwd=tree,
+            env=env,
+            stdout=subprocess.DEVNULL,
+        )
+        rows = json.loads(out.read_text())
+    return {tuple(r["key"]): r["totals"] for r in rows}
+
+
+def baseline(ref: str, argv: list[str]) -> None:
+    """``--baseline``: the same trials on ``ref`` (a temporary worktree) and on this tree."""
+    tmp = Path(tempfile.mkdtemp(prefix="bench_trial_"))
+    tree = tmp / "tree"
+    subprocess.run(
+        ["git", "-C", str(REPO), "worktree", "add", "--detach", "--quiet", str(tree), ref],
+        check=True,
+    )
+    try:
+        sha = subprocess.run(
+            ["git", "-C", str(tree), "rev-parse", "--short", "HEAD"],
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
+        print(f"old: {ref} ({sha}), new: this tree; each set in its own process")
+        old = run_set(tree, argv)
+        new = run_set(REPO, argv)
+    finally:
+        subprocess.run(
+            ["git", "-C", str(REPO), "worktree", "remove", "--force", str(tree)], check=False
+        )
+        subprocess.run(["rm", "-rf", str(tmp)], check=False)
+    compare(old, new)
+
+
 def one(config: str, scenario: str, seed: int) -> None:
     """One trial in this process: print its stages as JSON (for ``--cold``)."""
     install()
@@ -251,11 +356,23 @@ def main() -> None:
     ap.add_argument("--scenarios", nargs="+", default=["noise", "complete"])
     ap.add_argument("--cold", action="store_true", help="also the fresh-process in-hand stages")
     ap.add_argument(
+        "--baseline",
+        nargs="?",
+        const=BASELINE,
+        metavar="REF",
+        help=f"the same trials on git REF too (default {BASELINE}), and the ratios",
+    )
+    ap.add_argument("--json", help=argparse.SUPPRESS)  # --baseline's runs: totals to this file
+    ap.add_argument(
         "--one", nargs=3, metavar=("CONFIG", "SCENARIO", "SEED"), help=argparse.SUPPRESS
     )
     args = ap.parse_args()
     if args.one:
         one(args.one[0], args.one[1], int(args.one[2]))
+        return
+    if args.baseline:
+        argv = ["--seeds", str(args.seeds), "--configs", *args.configs]
+        baseline(args.baseline, argv + ["--scenarios", *args.scenarios])
         return
     install()
     for config in ("HI", "SI"):  # warm-up: one trial per hand, untimed
@@ -265,6 +382,10 @@ def main() -> None:
         for config in args.configs:
             specs = specs_of(scenario, config, list(range(args.seeds)))
             results[(scenario, config)] = [run_one(s) for s in specs]
+    if args.json:
+        rows = [{"key": list(k), "totals": v} for k, v in totals(results).items()]
+        Path(args.json).write_text(json.dumps(rows))
+        return
     table(results)
     if args.cold:
         cold([("SI", "noise", 3), ("SI", "complete", 3)])
