@@ -27,11 +27,11 @@ from ..params import (
     TableParams,
 )
 from .bodies import (
+    X_link_com,
     create_brick,
     create_floor,
     create_table,
     floor_plane,
-    X_link_com,
     get_base_pose,
     table_plane,
 )
