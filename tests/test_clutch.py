@@ -2,11 +2,12 @@
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
-from softgrasp.geometry import rot_z, se3
+from softgrasp.geometry import rot_z, rotation_angle, se3
 from softgrasp.params import BRICK, TABLE, ClutchParams
 from softgrasp.sim.bodies import X_link_com, create_brick, get_base_pose, pose_to_pybullet
-from softgrasp.sim.clutch import Clutch, seating
+from softgrasp.sim.clutch import Clutch, _turned_more_than, seating
 from softgrasp.sim.scene import TabletopScene
 
 Z_TABLE = TABLE.top_height + BRICK.height / 2
@@ -109,3 +110,18 @@ def test_seating_geometry():
     assert not seating(X0, X0 @ se3(None, (0.008, 0.0, BRICK.height))).seated()  # half a pitch off
     assert not seating(X0, X0 @ se3(rot_z(np.pi / 2), (0, 0, BRICK.height))).seated()
     assert not seating(X0, X0 @ se3(None, (0, 0, BRICK.height + BRICK.stud_height))).seated()
+
+
+def test_the_release_test_of_the_turn_gives_scipys_answer():
+    rng = np.random.default_rng(3)
+    for k in range(3000):
+        R1 = Rotation.from_quat(rng.normal(size=4)).as_matrix()
+        # turns about a random axis spread around the 0.05 rad limit, some within 1e-7 of it
+        angle = 0.05 + (rng.normal(0, 0.02) if k % 3 else rng.normal(0, 1e-7))
+        R2 = (
+            R1
+            @ Rotation.from_rotvec(
+                angle * Rotation.random(random_state=k).apply([1, 0, 0])
+            ).as_matrix()
+        )
+        assert _turned_more_than(R1, R2, 0.05) == (rotation_angle(R1, R2) > 0.05)

@@ -10,6 +10,7 @@ a task intended: engagement is a function of the simulated poses alone.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,6 +51,17 @@ def seating(X_W0: np.ndarray, X_W1: np.ndarray, d: BrickDims = BRICK) -> Seating
     return Seating(float(X_01[2, 3] - d.height), tilt, float(np.linalg.norm(lattice)), yaw_offset)
 
 
+def _turned_more_than(R1: np.ndarray, R2: np.ndarray, limit: float, margin: float = 1e-6) -> bool:
+    """``rotation_angle(R1, R2) > limit`` for rotation matrices, the same answer at a tenth of the
+    cost (an engaged clutch asks every few steps): the angle from the trace of R1^T R2 is within
+    rounding (~1e-14 rad) of scipy's, so only an angle within ``margin`` of ``limit`` asks scipy."""
+    c = 0.5 * (float((R1 * R2).sum()) - 1.0)  # cos(angle) = (trace(R1^T R2) - 1) / 2
+    angle = math.acos(min(max(c, -1.0), 1.0))
+    if abs(angle - limit) > margin:
+        return angle > limit
+    return rotation_angle(R1, R2) > limit
+
+
 class Clutch:
     """Clutch between a lower and an upper brick body in a pybullet client; call ``update``
     after physics steps (every few steps is enough) to engage or release it."""
@@ -84,9 +96,8 @@ class Clutch:
         else:
             X_01 = invert(X_W0) @ X_W1
             moved = np.linalg.norm(X_01[:3, 3] - self._X_01_engaged[:3, 3])
-            if (
-                moved > self.p.release_distance
-                or rotation_angle(X_01[:3, :3], self._X_01_engaged[:3, :3]) > 0.05
+            if moved > self.p.release_distance or _turned_more_than(
+                X_01[:3, :3], self._X_01_engaged[:3, :3], 0.05
             ):
                 c.removeConstraint(self.constraint)
                 self.constraint = None
