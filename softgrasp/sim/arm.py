@@ -249,9 +249,15 @@ def arm_urdf(hand: str, p: ArmParams = ARM, hand_params=None) -> str:
     return "\n".join(parts)
 
 
+@lru_cache(maxsize=16)
+def _arm_urdf(hand: str, p: ArmParams, hand_params) -> str:
+    """``arm_urdf``, built once per process and parameter set (every world loads the arm)."""
+    return arm_urdf(hand, p, hand_params)
+
+
 def write_urdf(hand: str, p: ArmParams = ARM, hand_params=None) -> Path:
     """The arm's URDF written once into a cache folder (named by its content's hash)."""
-    text = arm_urdf(hand, p, hand_params)
+    text = _arm_urdf(hand, p, hand_params)
     folder = Path(tempfile.gettempdir()) / "softgrasp_urdf"
     folder.mkdir(exist_ok=True)
     path = folder / f"arm_{hand}_{hashlib.sha1(text.encode()).hexdigest()[:12]}.urdf"
