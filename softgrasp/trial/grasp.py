@@ -138,10 +138,13 @@ def on_table(X_WO: np.ndarray, margin: float = 0.0) -> bool:
 
 def _penetration(world, block) -> float:
     """Deepest penetration (m, positive) between the hand's links and the block right now."""
-    c, arm = world.client, world.arm
+    arm = world.arm
+    fingers = set(arm.hand.finger_links)
     depth = 0.0
-    for link in arm.hand.finger_links:
-        for pt in c.getContactPoints(arm.body, block.body, link, -1):
+    # One query for the pair, not one per finger link: the same points, and the deepest of them
+    # does not depend on their order.
+    for pt in world.client.getContactPoints(bodyA=arm.body, bodyB=block.body):
+        if pt[3] in fingers:
             depth = max(depth, -pt[8])
     return depth
 
