@@ -20,11 +20,13 @@ It prints one table of means per trial (ms) and the share of a trial outside ste
 (target: at most 15 %).
 
 ``--baseline REF`` (default 1507d58, the last commit before the cuts of Python around the steps)
-runs the same trials twice, each set in a fresh process with the same harness: on this tree, and
-on REF checked out into a temporary ``git worktree`` (removed afterwards) with ``PYTHONPATH``
-pointing at it. It prints each set's mean wall and CPU time (``time.process_time``) per trial and
-its split per (scenario, configuration), the trials per second of each and the ratio new / old.
-The machine's load moves wall times; CPU time per trial is the steadier figure.
+runs the same trials twice with the same harness, each set in a process of its own: on this tree,
+and on REF checked out into a temporary ``git worktree`` (removed afterwards) with ``PYTHONPATH``
+pointing at it. The two processes take the trials in turn (which goes first alternates), so that a
+change of the machine's load falls on both. It prints each set's mean wall and CPU time
+(``time.process_time``) per trial and its split per (scenario, configuration), the trials per
+second of each and the ratio new / old. A change that keeps every trial bit-identical leaves
+"steps" and "step" as they were: what they move by is the measurement's noise.
 
 ``--cold`` adds the in-hand stage of trials each run in a fresh process (default SI noise seed 3
 and SI complete seed 3), split further into model preparation (``perception.icp.prepare``) and
@@ -266,24 +268,55 @@ def compare(old: dict, new: dict) -> None:
     )
 
 
-def run_set(tree: Path, argv: list[str]) -> dict:
-    """This harness, in a fresh process, on the package of ``tree``; its ``totals``."""
-    with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "totals.json"
-        env = dict(os.environ, PYTHONPATH=str(tree))
-        subprocess.run(
-            [sys.executable, __file__, *argv, "--json", str(out)],
-            check=True,
+#: A ``--serve`` process's answer lines start with this (pybullet prints to stdout too).
+ANSWER = "@@"
+
+
+def serve() -> None:
+    """``--baseline``'s runner: warm up, say so, then run one trial per (scenario, config, seed)
+    line read from stdin and answer with its stages as JSON."""
+    install()
+    for config in ("HI", "SI"):  # warm-up: one trial per hand, untimed
+        run_one(specs_of("complete", config, [0])[0])
+    print(ANSWER, flush=True)
+    for line in sys.stdin:
+        scenario, config, seed = json.loads(line)
+        print(ANSWER + json.dumps(run_one(specs_of(scenario, config, [seed])[0])), flush=True)
+
+
+class Runner:
+    """A warmed-up ``serve`` process on the package of ``tree``."""
+
+    def __init__(self, tree: Path):
+        self.proc = subprocess.Popen(
+            [sys.executable, __file__, "--serve"],
             cwd=tree,
-            env=env,
-            stdout=subprocess.DEVNULL,
+            env=dict(os.environ, PYTHONPATH=str(tree)),
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            text=True,
         )
-        rows = json.loads(out.read_text())
-    return {tuple(r["key"]): r["totals"] for r in rows}
+
+    def answer(self) -> str:
+        for line in self.proc.stdout:
+            if line.startswith(ANSWER):
+                return line[len(ANSWER) :]
+        raise RuntimeError(f"the bench process ended (exit {self.proc.wait()})")
+
+    def run(self, scenario: str, config: str, seed: int) -> list:
+        self.proc.stdin.write(json.dumps([scenario, config, seed]) + "\n")
+        self.proc.stdin.flush()
+        return json.loads(self.answer())
+
+    def close(self) -> None:
+        self.proc.stdin.close()
+        self.proc.wait()
 
 
-def baseline(ref: str, argv: list[str]) -> None:
-    """``--baseline``: the same trials on ``ref`` (a temporary worktree) and on this tree."""
+def baseline(ref: str, seeds: int, scenarios, configs) -> None:
+    """``--baseline``: the same trials on ``ref`` (a temporary worktree) and on this tree, one
+    process each, trial by trial in turn (which goes first alternates), so that both sets see the
+    same load."""
     tmp = Path(tempfile.mkdtemp(prefix="bench_trial_"))
     tree = tmp / "tree"
     subprocess.run(
@@ -297,15 +330,30 @@ def baseline(ref: str, argv: list[str]) -> None:
             capture_output=True,
             text=True,
         ).stdout.strip()
-        print(f"old: {ref} ({sha}), new: this tree; each set in its own process")
-        old = run_set(tree, argv)
-        new = run_set(REPO, argv)
+        print(f"old: {ref} ({sha}), new: this tree; one process each, trials taken in turn")
+        runners = {"old": Runner(tree), "new": Runner(REPO)}
+        try:
+            for r in runners.values():
+                r.answer()  # warmed up
+            results = {name: defaultdict(list) for name in runners}
+            turn = 0
+            for scenario in scenarios:
+                for config in configs:
+                    for seed in range(seeds):
+                        order = ("old", "new") if turn % 2 == 0 else ("new", "old")
+                        turn += 1
+                        for name in order:
+                            stages = runners[name].run(scenario, config, seed)
+                            results[name][(scenario, config)].append(stages)
+        finally:
+            for r in runners.values():
+                r.close()
     finally:
         subprocess.run(
             ["git", "-C", str(REPO), "worktree", "remove", "--force", str(tree)], check=False
         )
         subprocess.run(["rm", "-rf", str(tmp)], check=False)
-    compare(old, new)
+    compare(totals(results["old"]), totals(results["new"]))
 
 
 def one(config: str, scenario: str, seed: int) -> None:
@@ -362,7 +410,7 @@ def main() -> None:
         metavar="REF",
         help=f"the same trials on git REF too (default {BASELINE}), and the ratios",
     )
-    ap.add_argument("--json", help=argparse.SUPPRESS)  # --baseline's runs: totals to this file
+    ap.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)  # --baseline's runner
     ap.add_argument(
         "--one", nargs=3, metavar=("CONFIG", "SCENARIO", "SEED"), help=argparse.SUPPRESS
     )
@@ -370,9 +418,11 @@ def main() -> None:
     if args.one:
         one(args.one[0], args.one[1], int(args.one[2]))
         return
+    if args.serve:
+        serve()
+        return
     if args.baseline:
-        argv = ["--seeds", str(args.seeds), "--configs", *args.configs]
-        baseline(args.baseline, argv + ["--scenarios", *args.scenarios])
+        baseline(args.baseline, args.seeds, args.scenarios, args.configs)
         return
     install()
     for config in ("HI", "SI"):  # warm-up: one trial per hand, untimed
@@ -382,10 +432,6 @@ def main() -> None:
         for config in args.configs:
             specs = specs_of(scenario, config, list(range(args.seeds)))
             results[(scenario, config)] = [run_one(s) for s in specs]
-    if args.json:
-        rows = [{"key": list(k), "totals": v} for k, v in totals(results).items()]
-        Path(args.json).write_text(json.dumps(rows))
-        return
     table(results)
     if args.cold:
         cold([("SI", "noise", 3), ("SI", "complete", 3)])
