@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/bench_trial.py [--seeds 2] [--configs H HI S SI]
         [--scenarios noise complete] [--cold]
     .venv/bin/python benchmarks/bench_trial.py --one SI noise 3      # one trial, this process only
+    .venv/bin/python benchmarks/bench_trial.py --seeds 2 --baseline [REF]   # before / after
 
 Runs, in this one process, ``--seeds`` seeded trials of every (scenario, configuration) as
 ``experiments.assembly.run_spec`` does (noise: draw i of the stored series, seed i; complete: seed i),
@@ -18,6 +19,15 @@ split into:
 It prints one table of means per trial (ms) and the share of a trial outside step + render
 (target: at most 15 %).
 
+``--baseline REF`` (default 1507d58, the last commit before the cuts of Python around the steps)
+runs the same trials twice with the same harness, each set in a process of its own: on this tree,
+and on REF checked out into a temporary ``git worktree`` (removed afterwards) with ``PYTHONPATH``
+pointing at it. The two processes take the trials in turn (which goes first alternates), so that a
+change of the machine's load falls on both. It prints each set's mean wall and CPU time
+(``time.process_time``) per trial and its split per (scenario, configuration), the trials per
+second of each and the ratio new / old. A change that keeps every trial bit-identical leaves
+"steps" and "step" as they were: what they move by is the measurement's noise.
+
 ``--cold`` adds the in-hand stage of trials each run in a fresh process (default SI noise seed 3
 and SI complete seed 3), split further into model preparation (``perception.icp.prepare``) and
 loading the finger classifier, to show what a first trial in a process pays for.
@@ -27,11 +37,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
+import tempfile
 import time
 from collections import defaultdict
 from contextlib import contextmanager
+from pathlib import Path
 
 from pybullet_utils.bullet_client import BulletClient
 
@@ -46,6 +59,9 @@ from softgrasp.experiments.repeatability import scenario_beliefs
 from softgrasp.perception.hand_classifier import HandClassifier
 
 CATEGORIES = ("step", "render", "perception")
+#: ``--baseline``'s default: the last commit before the cuts of the Python around the steps.
+BASELINE = "1507d58"
+REPO = Path(__file__).resolve().parent.parent
 #: Timed only as details of the in-hand stage (they nest inside the categories above).
 DETAILS = ("prepare", "classifier_load")
 
@@ -139,8 +155,10 @@ def install() -> None:
 
 
 def run_one(spec) -> list[tuple[str, float, dict, int]]:
-    """Run one trial as ``run_spec`` does; its stages as (stage, wall s, seconds per category, steps)."""
+    """Run one trial as ``run_spec`` does; its stages as (stage, wall s, seconds per category, steps),
+    the trial's CPU time (s) under the pseudo-category "cpu" of its last stage."""
     CLOCK.reset()
+    cpu = time.process_time()
     t_run.run_trial(
         spec.config,
         spec.seed,
@@ -150,6 +168,7 @@ def run_one(spec) -> list[tuple[str, float, dict, int]]:
         on_stage=lambda stage, world: CLOCK.mark(stage),
     )
     CLOCK.mark("finish")
+    CLOCK.stages[-1][2]["cpu"] = time.process_time() - cpu
     return CLOCK.stages
 
 
@@ -205,6 +224,140 @@ def table(results: dict) -> float:
     return share
 
 
+def totals(results: dict) -> dict:
+    """(scenario, config) -> mean ms per trial of wall, cpu, steps and each category."""
+    out = {}
+    for key, trials in results.items():
+        t = defaultdict(float)
+        for stages in trials:
+            for _, wall, spent, steps in stages:
+                t["wall"] += wall
+                t["steps"] += steps
+                for k, v in spent.items():
+                    t[k] += v
+        n = len(trials)
+        out[key] = {k: (v / n if k == "steps" else 1e3 * v / n) for k, v in t.items()}
+        out[key]["n"] = n
+    return out
+
+
+def compare(old: dict, new: dict) -> None:
+    """Print both runs' means per trial (old > new) and the ratios new / old."""
+    cols = ("wall", "cpu", "step", "render", "percep", "other")
+    print("mean ms per trial, old > new; ratio new/old of cpu and other")
+    print(
+        f"{'':13s}{'steps':>6s}" + "".join(f"{c:>12s}" for c in cols) + f"{'cpu':>6s}{'other':>6s}"
+    )
+    sums = {"old": defaultdict(float), "new": defaultdict(float)}
+    for key in old:
+        o, n = dict(old[key]), dict(new[key])
+        for name, t in (("old", o), ("new", n)):
+            t["percep"] = t.get("perception", 0.0)
+            t["other"] = t["wall"] - sum(t.get(c, 0.0) for c in CATEGORIES)
+            for c in ("wall", "cpu"):
+                sums[name][c] += t[c] * t["n"]
+            sums[name]["n"] += t["n"]
+        print(
+            f"{key[0]:9s}{key[1]:4s}{n['steps']:6.0f}"
+            + "".join(f"{o.get(c, 0.0):7.0f}>{n.get(c, 0.0):4.0f}" for c in cols)
+            + f"{n['cpu'] / o['cpu']:6.2f}{n['other'] / max(o['other'], 1e-9):6.2f}"
+        )
+    o, n = sums["old"], sums["new"]
+    print(
+        f"trials/s on one core: old {1e3 * o['n'] / o['wall']:.3f}, new {1e3 * n['n'] / n['wall']:.3f}"
+        f" (x{o['wall'] / n['wall']:.2f}) by wall time; old {1e3 * o['n'] / o['cpu']:.3f}, new "
+        f"{1e3 * n['n'] / n['cpu']:.3f} (x{o['cpu'] / n['cpu']:.2f}) by CPU time"
+    )
+
+
+#: A ``--serve`` process's answer lines start with this (pybullet prints to stdout too).
+ANSWER = "@@"
+
+
+def serve() -> None:
+    """``--baseline``'s runner: warm up, say so, then run one trial per (scenario, config, seed)
+    line read from stdin and answer with its stages as JSON."""
+    install()
+    for config in ("HI", "SI"):  # warm-up: one trial per hand, untimed
+        run_one(specs_of("complete", config, [0])[0])
+    print(ANSWER, flush=True)
+    for line in sys.stdin:
+        scenario, config, seed = json.loads(line)
+        print(ANSWER + json.dumps(run_one(specs_of(scenario, config, [seed])[0])), flush=True)
+
+
+class Runner:
+    """A warmed-up ``serve`` process on the package of ``tree``."""
+
+    def __init__(self, tree: Path):
+        self.proc = subprocess.Popen(
+            [sys.executable, __file__, "--serve"],
+            cwd=tree,
+            env=dict(os.environ, PYTHONPATH=str(tree)),
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+
+    def answer(self) -> str:
+        for line in self.proc.stdout:
+            if line.startswith(ANSWER):
+                return line[len(ANSWER) :]
+        raise RuntimeError(f"the bench process ended (exit {self.proc.wait()})")
+
+    def run(self, scenario: str, config: str, seed: int) -> list:
+        self.proc.stdin.write(json.dumps([scenario, config, seed]) + "\n")
+        self.proc.stdin.flush()
+        return json.loads(self.answer())
+
+    def close(self) -> None:
+        self.proc.stdin.close()
+        self.proc.wait()
+
+
+def baseline(ref: str, seeds: int, scenarios, configs) -> None:
+    """``--baseline``: the same trials on ``ref`` (a temporary worktree) and on this tree, one
+    process each, trial by trial in turn (which goes first alternates), so that both sets see the
+    same load."""
+    tmp = Path(tempfile.mkdtemp(prefix="bench_trial_"))
+    tree = tmp / "tree"
+    subprocess.run(
+        ["git", "-C", str(REPO), "worktree", "add", "--detach", "--quiet", str(tree), ref],
+        check=True,
+    )
+    try:
+        sha = subprocess.run(
+            ["git", "-C", str(tree), "rev-parse", "--short", "HEAD"],
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
+        print(f"old: {ref} ({sha}), new: this tree; one process each, trials taken in turn")
+        runners = {"old": Runner(tree), "new": Runner(REPO)}
+        try:
+            for r in runners.values():
+                r.answer()  # warmed up
+            results = {name: defaultdict(list) for name in runners}
+            turn = 0
+            for scenario in scenarios:
+                for config in configs:
+                    for seed in range(seeds):
+                        order = ("old", "new") if turn % 2 == 0 else ("new", "old")
+                        turn += 1
+                        for name in order:
+                            stages = runners[name].run(scenario, config, seed)
+                            results[name][(scenario, config)].append(stages)
+        finally:
+            for r in runners.values():
+                r.close()
+    finally:
+        subprocess.run(
+            ["git", "-C", str(REPO), "worktree", "remove", "--force", str(tree)], check=False
+        )
+        subprocess.run(["rm", "-rf", str(tmp)], check=False)
+    compare(totals(results["old"]), totals(results["new"]))
+
+
 def one(config: str, scenario: str, seed: int) -> None:
     """One trial in this process: print its stages as JSON (for ``--cold``)."""
     install()
@@ -253,11 +406,25 @@ def main() -> None:
     ap.add_argument("--scenarios", nargs="+", default=["noise", "complete"])
     ap.add_argument("--cold", action="store_true", help="also the fresh-process in-hand stages")
     ap.add_argument(
+        "--baseline",
+        nargs="?",
+        const=BASELINE,
+        metavar="REF",
+        help=f"the same trials on git REF too (default {BASELINE}), and the ratios",
+    )
+    ap.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)  # --baseline's runner
+    ap.add_argument(
         "--one", nargs=3, metavar=("CONFIG", "SCENARIO", "SEED"), help=argparse.SUPPRESS
     )
     args = ap.parse_args()
     if args.one:
         one(args.one[0], args.one[1], int(args.one[2]))
+        return
+    if args.serve:
+        serve()
+        return
+    if args.baseline:
+        baseline(args.baseline, args.seeds, args.scenarios, args.configs)
         return
     install()
     for config in ("HI", "SI"):  # warm-up: one trial per hand, untimed

@@ -5,6 +5,9 @@ Positions are world-frame metres; orientations enter pybullet as xyzw quaternion
 
 from __future__ import annotations
 
+import functools
+import math
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -22,11 +25,26 @@ def pose_to_pybullet(X: np.ndarray) -> tuple[list[float], list[float]]:
 
 
 def pose_from_pybullet(position, quaternion) -> np.ndarray:
-    """4x4 pose from pybullet's (position, xyzw quaternion)."""
-    X = np.eye(4)
-    X[:3, :3] = Rotation.from_quat(quaternion).as_matrix()
-    X[:3, 3] = position
-    return X
+    """4x4 pose from pybullet's (position, xyzw quaternion). The rotation is scipy's
+    ``Rotation.from_quat(quaternion).as_matrix()``, operation for operation in plain floats (the
+    same bits; ``tests/test_bodies.py``) at a tenth of its cost: scoring, the clutch and the
+    guards read poses between steps."""
+    x, y, z, w = quaternion
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    if norm == 0.0:
+        raise ValueError(f"a quaternion of non-zero norm is needed, got {quaternion}")
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    x2, y2, z2, w2 = x * x, y * y, z * z, w * w
+    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
+    px, py, pz = position
+    return np.array(
+        [
+            [x2 - y2 - z2 + w2, 2 * (xy - zw), 2 * (xz + yw), px],
+            [2 * (xy + zw), -x2 + y2 - z2 + w2, 2 * (yz - xw), py],
+            [2 * (xz - yw), 2 * (yz + xw), -x2 - y2 + z2 + w2, pz],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
 
 
 def link_pose(client, body: int, link: int) -> np.ndarray:
@@ -39,16 +57,18 @@ def link_pose(client, body: int, link: int) -> np.ndarray:
     the next step, so a query between steps changed the simulation at rounding level, enough to
     turn a marginal grasp's outcome (the jaws' worlds, without it, were unaffected). ``RobotWorld``
     and the hand rig (``hand_rig.Rig``) therefore refresh them after every step
-    (``refresh_link_frames``): PatchTorsion reads current spins, and a query finds the frames
+    (``link_frame_refresher``): PatchTorsion reads current spins, and a query finds the frames
     current and changes nothing."""
     s = client.getLinkState(body, link, computeForwardKinematics=True)
     return pose_from_pybullet(s[4], s[5])
 
 
-def refresh_link_frames(client, body: int, link: int = 0) -> None:
-    """Recompute every cached link frame of multibody ``body`` from its joint state (see
-    ``link_pose``); any ``link`` of the body does."""
-    client.getLinkState(body, link, computeForwardKinematics=True)
+def link_frame_refresher(client, body: int, link: int = 0):
+    """A call without arguments that recomputes every cached link frame of multibody ``body``
+    from its joint state (see ``link_pose``; any ``link`` of the body does): pybullet's own
+    function bound once, for the per-step loops (a client attribute is a new callable each time
+    it is read, and a Python wrapper's frame costs as much as the query's argument parsing)."""
+    return functools.partial(client.getLinkState, body, link, computeForwardKinematics=True)
 
 
 def X_link_com(client, body: int) -> np.ndarray:
@@ -167,13 +187,18 @@ def floor_plane(body: int) -> PlaneSurface:
     return PlaneSurface(0.0, FLOOR_RGBA, body)
 
 
-def create_brick(client, model: Model, X_WO: np.ndarray, rgba, d: BrickDims = BRICK) -> int:
-    """A dynamic brick: compound collision of its primitives (studs and tubes included, so
-    stacking is decided by contact), the CSG mesh as its visual shape."""
-    if model.primitives is None:
-        raise ValueError(
-            f"model {model.name!r} has no physics primitives (only procedural models do)"
-        )
+#: Per model (by identity, with the arrays it was built from): the arguments ``create_brick``
+#: passes to pybullet, as lists. Converting the mesh costs ~30 ms a brick, and a worker process
+#: builds every trial's bricks from its one model (``trial.world.process_model``).
+_BRICK_SHAPES: dict[int, tuple] = {}
+
+
+def _brick_shapes(client, model: Model) -> tuple[dict, dict]:
+    """(collision shape arguments, visual mesh arguments) of a brick of ``model``, built once."""
+    key = id(model)
+    entry = _BRICK_SHAPES.get(key)
+    if entry is not None and entry[0] is model and entry[1] is model.vertices:
+        return entry[2], entry[3]
     types, radii, halves, lengths, centres = [], [], [], [], []
     for p in model.primitives:
         types.append(client.GEOM_BOX if p.kind == "box" else client.GEOM_CYLINDER)
@@ -181,20 +206,34 @@ def create_brick(client, model: Model, X_WO: np.ndarray, rgba, d: BrickDims = BR
         radii.append(p.size[0])
         lengths.append(p.size[2])
         centres.append(list(p.centre))
-    col = client.createCollisionShapeArray(
-        types, radii=radii, halfExtents=halves, lengths=lengths, collisionFramePositions=centres
+    collision = dict(
+        shapeTypes=types,
+        radii=radii,
+        halfExtents=halves,
+        lengths=lengths,
+        collisionFramePositions=centres,
     )
     # Unshared vertices with face normals: flat shading keeps the studs' edges visible.
     tri = model.vertices[model.triangles].reshape(-1, 3)
     n = np.cross(tri[1::3] - tri[0::3], tri[2::3] - tri[0::3])
     n = np.repeat(n / np.linalg.norm(n, axis=1, keepdims=True), 3, axis=0)
-    vis = client.createVisualShape(
-        client.GEOM_MESH,
-        vertices=tri.tolist(),
-        normals=n.tolist(),
-        indices=list(range(len(tri))),
-        rgbaColor=list(rgba),
-    )
+    visual = dict(vertices=tri.tolist(), normals=n.tolist(), indices=list(range(len(tri))))
+    if len(_BRICK_SHAPES) >= 8:
+        _BRICK_SHAPES.clear()
+    _BRICK_SHAPES[key] = (model, model.vertices, collision, visual)
+    return collision, visual
+
+
+def create_brick(client, model: Model, X_WO: np.ndarray, rgba, d: BrickDims = BRICK) -> int:
+    """A dynamic brick: compound collision of its primitives (studs and tubes included, so
+    stacking is decided by contact), the CSG mesh as its visual shape."""
+    if model.primitives is None:
+        raise ValueError(
+            f"model {model.name!r} has no physics primitives (only procedural models do)"
+        )
+    collision, visual = _brick_shapes(client, model)
+    col = client.createCollisionShapeArray(**collision)
+    vis = client.createVisualShape(client.GEOM_MESH, rgbaColor=list(rgba), **visual)
     pos, quat = pose_to_pybullet(X_WO)
     body = client.createMultiBody(
         d.mass, col, vis, pos, quat, baseInertialFramePosition=model.centre_of_mass().tolist()

@@ -28,6 +28,7 @@ from ..params import (
     TableParams,
 )
 from .bodies import (
+    X_link_com,
     create_brick,
     create_floor,
     create_table,
@@ -200,6 +201,7 @@ class TabletopScene:
         """Rebuild the world from nothing and place bricks at ``poses``."""
         c = self.client
         c.resetSimulation()
+        self._X_com_link: dict[int, np.ndarray] = {}  # body -> its base frame in its COM frame
         c.setGravity(0, 0, -PHYSICS.gravity)
         set_physics(c, PHYSICS.time_step, PHYSICS.solver_iterations)
         # Floor and table are traced, not rasterized, except for the eyes of a GUI window.
@@ -238,7 +240,11 @@ class TabletopScene:
 
     def X_WO(self, block: Block) -> np.ndarray:
         """The brick's true pose in the world."""
-        return get_base_pose(self.client, block.body)
+        X_com_link = self._X_com_link.get(block.body)
+        if X_com_link is None:  # read once per world: it never changes (``get_base_pose``)
+            X_com_link = np.linalg.inv(X_link_com(self.client, block.body))
+            self._X_com_link[block.body] = X_com_link
+        return get_base_pose(self.client, block.body, X_com_link)
 
     def truth(self) -> dict:
         """Ground truth in the ``truth.json`` layout."""
@@ -260,13 +266,17 @@ class TabletopScene:
         noise: str = "kinect",
         rng: np.random.Generator | None = None,
         light: LightParams = LIGHT,
+        segmentation: bool = True,
     ) -> Frame:
-        """An RGB-D frame from the mounted sensor; noise drawn from ``rng`` (the scene's by default)."""
+        """An RGB-D frame from the mounted sensor; noise drawn from ``rng`` (the scene's by default).
+        ``segmentation=False`` leaves the renderer's truth out (``seg_body``, ``seg_link`` None):
+        the same colour and depth, for a frame only perception reads."""
         return self.camera.render(
             self.client,
             noise=noise,
             rng=rng if rng is not None else self.rng,
             light=light,
+            segmentation=segmentation,
             planes=self.planes,
         )
 
@@ -291,7 +301,8 @@ def render_seeded_frames(
     out = []
     for seed in seeds:
         with TabletopScene(seed=int(seed), n_blocks=n_blocks, model=model) as scene:
-            frame = scene.render(noise=noise, rng=np.random.default_rng(int(seed)))
-            frame.seg_body = frame.seg_link = None
+            frame = scene.render(
+                noise=noise, rng=np.random.default_rng(int(seed)), segmentation=False
+            )
             out.append((frame, [scene.X_WO(b) for b in scene.blocks]))
     return out
