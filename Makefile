@@ -22,15 +22,22 @@ CHROMIUM ?= /usr/bin/chromium
 # Parallel trials and notebooks: every core this process may use (nproc honours CPU affinity).
 WORKERS ?= $(shell nproc 2>/dev/null || getconf _NPROCESSORS_ONLN 2>/dev/null || echo 1)
 
-.PHONY: reproduce studies test test-quick lint test-package test-notebooks test-browser browser-deps lab venv system-deps bench clean-venv
+.PHONY: reproduce reproduce-results reproduce-notebooks-without-results studies test test-quick lint test-package test-notebooks test-browser browser-deps lab venv system-deps bench clean-venv
 
-# The paper's results (finished trials of unchanged code are kept, so a killed run resumes), the
-# figures drawn from stored benchmark data, then every notebook in full mode (each is written back
-# only when its outputs changed).
+# The paper's results (finished trials of unchanged code are kept, so a killed run resumes) and
+# the figures drawn from stored benchmark data; beside them, on the cores the experiments' serial
+# parts leave idle, the notebooks that read no results; then those that do. Every notebook runs in
+# full mode and is written back only when its outputs changed.
 reproduce: $(STAMP)
+	$(MAKE) --no-print-directory -j2 reproduce-results reproduce-notebooks-without-results
+	$(VENV)/bin/softgrasp notebooks --with-results --workers $(WORKERS)
+
+reproduce-results: $(STAMP)
 	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment all --workers $(WORKERS)
 	$(HEADLESS) $(PY) benchmarks/bench_grasp.py --plot-only
-	$(VENV)/bin/softgrasp notebooks --workers $(WORKERS)
+
+reproduce-notebooks-without-results: $(STAMP)
+	$(VENV)/bin/softgrasp notebooks --without-results --workers 1
 
 # Beyond the paper: the insertion capture maps, the noise sweep and the soft hand's sensitivity
 # study (which compares with the rows of make reproduce). Notebooks 07 and 08 draw them.

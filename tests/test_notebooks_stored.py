@@ -77,3 +77,21 @@ def test_stored_notebook_reads_well(path):
             assert view["model_id"] in state, f"cell {i}: widget without saved state"
     if path.stem.startswith(("02", "06")):
         assert state, "controls with saved widget state"
+
+
+#: What a notebook that reads the experiments' results names (loaders, files, folders).
+READS_RESULTS = re.compile(
+    r"load_rows|results_dir|ResultsFile|results_file|mean_poses|scenario_beliefs|noise_series"
+    r"|sweep_series|delta_study|data/results"
+)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_a_notebook_that_reads_results_says_so(path):
+    """``make reproduce`` runs the notebooks that read no results beside the experiments: one that
+    reads them must carry ``softgrasp.reads_results`` in its metadata, so that it waits."""
+    from softgrasp.cli.notebooks import reads_results
+
+    code = "".join("".join(c["source"]) for c in _load(path)["cells"] if c["cell_type"] == "code")
+    if READS_RESULTS.search(code):
+        assert reads_results(path), f"{path.name} reads results: flag softgrasp.reads_results"

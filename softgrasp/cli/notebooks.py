@@ -1,7 +1,9 @@
 """``softgrasp notebooks``: execute the numbered notebooks in full mode and keep their outputs.
 
 Each notebook runs in its own kernel (``nbclient``), from the ``notebooks/`` folder, a few at a
-time. A notebook is written back only when its outputs changed: the comparison leaves out what
+time. Notebooks whose metadata says ``softgrasp.reads_results`` draw the experiments' results; the
+others can run beside ``softgrasp reproduce`` (``--without-results``), on the cores its trials
+leave idle. A notebook is written back only when its outputs changed: the comparison leaves out what
 differs between two runs of the same code (the execution timestamps, the widgets' random model ids
 and the times printed in ``took 0.5 s``-like phrases), so that rerunning ``make reproduce`` on the
 same results leaves git clean.
@@ -33,6 +35,18 @@ def add_parser(sub) -> None:
         "outputs changed. A cell that fails or runs longer than --timeout fails its notebook.",
     )
     p.add_argument("notebook", nargs="*", type=Path, help="notebooks to run (default: all)")
+    which = p.add_mutually_exclusive_group()
+    which.add_argument(
+        "--with-results",
+        action="store_true",
+        help="only the notebooks that read the experiments' results (metadata softgrasp."
+        "reads_results): what must wait for softgrasp reproduce",
+    )
+    which.add_argument(
+        "--without-results",
+        action="store_true",
+        help="only the notebooks that read no results: what can run beside softgrasp reproduce",
+    )
     p.add_argument(
         "--workers",
         type=positive_int,
@@ -48,6 +62,14 @@ def add_parser(sub) -> None:
         help="seconds a cell may run (default 900)",
     )
     p.set_defaults(func=run)
+
+
+def reads_results(path: Path) -> bool:
+    """Whether notebook ``path`` reads the experiments' results: its metadata
+    ``softgrasp.reads_results`` (``tests/test_notebooks_stored.py`` checks that the others name no
+    results file or loader)."""
+    nb = json.loads(Path(path).read_text())
+    return bool(nb["metadata"].get("softgrasp", {}).get("reads_results", False))
 
 
 def comparable(nb: dict) -> str:
@@ -99,6 +121,8 @@ def run(args) -> int:
     missing = [p for p in paths if not Path(p).is_file()]
     if missing:
         raise InputError(f"no notebook {missing[0]}")
+    if args.with_results or args.without_results:
+        paths = [p for p in paths if reads_results(p) == args.with_results]
     failed = []
     with ProcessPoolExecutor(min(args.workers, len(paths))) as pool:
         futures = {pool.submit(execute, Path(p).resolve(), args.timeout): p for p in paths}
