@@ -19,8 +19,9 @@ HEADLESS := MPLBACKEND=Agg
 # Jupyter refuses to run as root without --allow-root (containers, CI).
 ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root,)
 CHROMIUM ?= /usr/bin/chromium
-# Parallel trials and notebooks: every core this process may use (nproc honours CPU affinity).
-WORKERS ?= $(shell nproc 2>/dev/null || getconf _NPROCESSORS_ONLN 2>/dev/null || echo 1)
+# Parallel trials and notebooks: every core this process may use (nproc honours CPU affinity,
+# and OMP_NUM_THREADS, which is why that is unset for it).
+WORKERS ?= $(shell env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc 2>/dev/null || getconf _NPROCESSORS_ONLN 2>/dev/null || echo 1)
 
 .PHONY: reproduce reproduce-results reproduce-notebooks-without-results studies test test-quick lint test-package test-notebooks test-browser browser-deps lab venv system-deps bench clean-venv
 
@@ -29,7 +30,7 @@ WORKERS ?= $(shell nproc 2>/dev/null || getconf _NPROCESSORS_ONLN 2>/dev/null ||
 # parts leave idle, the notebooks that read no results; then those that do. Every notebook runs in
 # full mode and is written back only when its outputs changed.
 reproduce: $(STAMP)
-	$(MAKE) --no-print-directory -j2 reproduce-results reproduce-notebooks-without-results
+	$(MAKE) --no-print-directory -j2 WORKERS=$(WORKERS) reproduce-results reproduce-notebooks-without-results
 	$(VENV)/bin/softgrasp notebooks --with-results --workers $(WORKERS)
 
 reproduce-results: $(STAMP)
