@@ -76,3 +76,37 @@ def test_a_bug_shows_its_traceback_and_is_not_turned_into_a_user_error(monkeypat
     monkeypatch.setitem(rep.EXPERIMENTS, "scene", broken)
     with pytest.raises(ValueError, match="an internal mistake"):
         main(["reproduce", "--experiment", "scene", "--out", str(tmp_path)])
+
+
+def _notebook(model_id: str, text: str) -> dict:
+    view = {"application/vnd.jupyter.widget-view+json": {"model_id": model_id}}
+    state = {model_id: {"state": {"value": 3, "children": [f"IPY_MODEL_{model_id}"]}}}
+    return {
+        "cells": [
+            {
+                "cell_type": "code",
+                "source": "run()",
+                "metadata": {"execution": {"iopub.execute_input": text[:4]}},
+                "outputs": [
+                    {"output_type": "stream", "name": "stdout", "text": text},
+                    {"output_type": "display_data", "data": view},
+                ],
+            }
+        ],
+        "metadata": {"widgets": {"application/vnd.jupyter.widget-state+json": {"state": state}}},
+    }
+
+
+def test_notebooks_compare_equal_across_runs_of_the_same_code_and_not_across_results():
+    from softgrasp.cli.notebooks import comparable
+
+    run = "grasped 7/20 in 0.49 s; timings [ms]: {'icp': 46.8}; CPU s per simulated s: free 0.03\n"
+    again = (
+        "grasped 7/20 in 0.61 s; timings [ms]: {'icp': 53.2}; CPU s per simulated s: free 0.04\n"
+    )
+    other = (
+        "grasped 8/20 in 0.49 s; timings [ms]: {'icp': 46.8}; CPU s per simulated s: free 0.03\n"
+    )
+    a = comparable(_notebook("a" * 32, run))
+    assert a == comparable(_notebook("b" * 32, again))
+    assert a != comparable(_notebook("a" * 32, other))

@@ -22,8 +22,14 @@ from ..errors import InputError
 from .reproduce import available_cores, positive_int
 
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
-#: A printed duration: "0.49 s", "12 ms", "3.1 min" (timings differ between runs, results do not).
-DURATION = re.compile(r"\b\d+(\.\d+)?\s?(ms|s|min)\b")
+#: What differs between two runs of the same code, as printed: a duration ("0.49 s", "12 ms",
+#: "3.1 min"), a stage timings dict ("timings [ms]: {...}") and a CPU cost ("CPU s per simulated
+#: s: free 0.03, holding 0.11").
+VOLATILE = re.compile(
+    r"\b\d+(\.\d+)?\s?(ms|s|min)\b"
+    r"|timings \[ms\]: \{[^}]*\}"
+    r"|CPU s per simulated s:[^\\]*"
+)
 
 
 def add_parser(sub) -> None:
@@ -73,19 +79,22 @@ def reads_results(path: Path) -> bool:
 
 
 def comparable(nb: dict) -> str:
-    """The notebook's outputs and metadata as text, without what differs between two runs of the
-    same code: execution timestamps, the widgets' model ids (renamed in order of appearance), and
-    durations."""
+    """The notebook's outputs and widget states as text, without what differs between two runs of
+    the same code: execution timestamps, the widgets' random model ids (the states are compared as
+    a sorted list) and what ``VOLATILE`` matches."""
     cells = [
         {"source": c["source"], "outputs": c.get("outputs", [])}
         for c in nb["cells"]
         if c["cell_type"] == "code"
     ]
     state = nb["metadata"].get("widgets", {}).get(WIDGET_STATE, {}).get("state", {})
-    text = json.dumps({"cells": cells, "widgets": state}, sort_keys=True)
-    for i, model_id in enumerate(dict.fromkeys(re.findall(r"[0-9a-f]{32}", text))):
-        text = text.replace(model_id, f"model{i}")
-    return DURATION.sub("DURATION", text)
+    states = sorted(_without_ids(json.dumps(s, sort_keys=True)) for s in state.values())
+    text = _without_ids(json.dumps(cells, sort_keys=True)) + "\n".join(states)
+    return VOLATILE.sub("VOLATILE", text)
+
+
+def _without_ids(text: str) -> str:
+    return re.sub(r"[0-9a-f]{32}", "MODEL_ID", text)
 
 
 def execute(path: Path, timeout: int) -> tuple[Path, bool, float]:
