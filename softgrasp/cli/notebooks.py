@@ -19,7 +19,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from ..errors import InputError
-from .reproduce import available_cores, positive_int
+from .reproduce import add_workers, positive_int
 
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
 #: What differs between two runs of the same code, as printed: a duration ("0.49 s", "12 ms",
@@ -53,13 +53,7 @@ def add_parser(sub) -> None:
         action="store_true",
         help="only the notebooks that read no results: what can run beside softgrasp reproduce",
     )
-    p.add_argument(
-        "--workers",
-        type=positive_int,
-        default=available_cores(),
-        help=f"notebooks run at once (default: the cores this process may use, here "
-        f"{available_cores()})",
-    )
+    add_workers(p, "notebooks run at once")
     p.add_argument(
         "--timeout",
         type=positive_int,

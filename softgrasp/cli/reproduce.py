@@ -35,6 +35,16 @@ def positive_int(text: str) -> int:
     return value
 
 
+def add_workers(p, what: str) -> None:
+    """Add ``--workers`` (``what`` it counts) to parser ``p``, default ``available_cores()``."""
+    p.add_argument(
+        "--workers",
+        type=positive_int,
+        default=available_cores(),
+        help=f"{what} (default: the cores this process may use, here {available_cores()})",
+    )
+
+
 def config_list(text: str) -> str:
     """An argparse type: comma-separated configurations, each one of H, HI, S, SI."""
     from ..configs import CONFIGS
@@ -85,13 +95,7 @@ def add_parser(sub) -> None:
         metavar="C,..",
         help="comma-separated configurations of H, HI, S, SI (default all four)",
     )
-    p.add_argument(
-        "--workers",
-        type=positive_int,
-        default=available_cores(),
-        help=f"local worker processes, or Dask workers with --scheduler local (default: the "
-        f"cores this process may use, here {available_cores()})",
-    )
+    add_workers(p, "local worker processes, or Dask workers with --scheduler local")
     p.add_argument(
         "--scheduler",
         default=None,
