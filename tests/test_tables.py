@@ -107,3 +107,32 @@ def test_a_study_run_by_other_code_says_so_and_how_to_rerun_it():
     assert note.startswith("sweep: 2 of 3 rows were run by other code (0.13.0;")
     assert "make studies" in note
     assert stale_note(rows[:1], "sweep") is None
+
+
+def test_inhand_gain_table_subtracts_each_hand_without_from_with_and_shows_the_papers():
+    from softgrasp.experiments.tables import inhand_gain_table
+
+    def rows(k, n=10):
+        return [
+            {
+                "assembled": int(i < k),
+                "grasped": 1,
+                "outcome": "assembly" if i < k else "grasp_only",
+                "stack_offset_mm": 0.0,
+            }
+            for i in range(n)
+        ]
+
+    runs = [
+        (None, 1.0, {"H": rows(2), "HI": rows(5), "S": rows(7), "SI": rows(9)}),
+        ("backlash_deg", 4.0, {"H": rows(0), "HI": rows(1), "S": rows(3), "SI": rows(2)}),
+    ]
+    lines = inhand_gain_table(runs, "complete").splitlines()
+    assert lines[2] == "| (default) | 1 | 20 | 50 | 70 | 90 | +30 | +20 |"
+    assert lines[3] == "| backlash_deg | 4 | 0 | 10 | 30 | 20 | +10 | -10 |"
+    assert lines[4] == "| paper (Table 2) | | 41 | 66 | 72 | 92 | +25 | +20 |"
+    assert (
+        inhand_gain_table(runs, "noise")
+        .splitlines()[-1]
+        .endswith("| 10 | 40 | 26 | 60 | +30 | +34 |")
+    )

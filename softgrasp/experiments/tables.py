@@ -147,3 +147,40 @@ def carry_drift_table(rows: Iterable[dict], experiment: str, motion: str = "carr
         (m50, m95), (d50, d95) = np.percentile(mm, (50, 95)), np.percentile(deg, (50, 95))
         lines.append(f"| {c} | {len(mm)} | {m50:.2f} | {m95:.2f} | {d50:.2f} | {d95:.2f} |")
     return head + "\n".join(lines) + "\n"
+
+
+def paper_assembly(scenario: str) -> dict[str, float]:
+    """The paper's assembly rates (%) by configuration: Table 1 ("noise") or Table 2 ("complete")."""
+    if scenario == "noise":
+        return {
+            c: 100.0 * n["assembly"] / paper.TABLE1_TRIALS for c, n in paper.TABLE1_COUNTS.items()
+        }
+    return {c: 100.0 * r["assembly"] for c, r in paper.TABLE2_RATES.items()}
+
+
+def inhand_gain_table(
+    runs: list[tuple[str | None, float, dict[str, list[dict]]]], scenario: str
+) -> str:
+    """Markdown: what in-hand localization adds, HI - H and SI - S in assembly points, for every run
+    of one scenario of the arm's sensitivity study (``sensitivity.sensitivity_runs(..., "arm")``
+    of ``scenario``: (parameter, factor, rows by configuration)), beside the paper's table."""
+    ours = paper_assembly(scenario)
+    lines = [
+        "| parameter | factor | H | HI | S | SI | HI - H | SI - S |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+
+    def pct(rs: list[dict]) -> float:
+        return 100.0 * sum(outcome_class(r) == "assembly" for r in rs) / len(rs) if rs else math.nan
+
+    def row(what: str, h: float, hi: float, s: float, si: float) -> str:
+        return (
+            f"| {what} | {h:.0f} | {hi:.0f} | {s:.0f} | {si:.0f} | {hi - h:+.0f} | {si - s:+.0f} |"
+        )
+
+    for name, f, group in runs:
+        what = "(default) | 1" if name is None else f"{name} | {f:g}"
+        lines.append(row(what, *(pct(group.get(c, [])) for c in ("H", "HI", "S", "SI"))))
+    table = "Table 1" if scenario == "noise" else "Table 2"
+    lines.append(row(f"paper ({table}) |", *(ours[c] for c in ("H", "HI", "S", "SI"))))
+    return "\n".join(lines) + "\n"
