@@ -1,7 +1,7 @@
 """Algorithm 1 on the real set's frames (640x480, real clutter), one model at a time, against the
 pipeline a user would otherwise write with Open3D, on the same frames, in the same run.
 
-    .venv/bin/python benchmarks/bench_real.py [--images N] [--methods ours upright open3d]
+    .venv/bin/python benchmarks/bench_real.py [--images N] [--methods ours upright 0.15.0 open3d]
 
 Each (image, model) pair runs in a fresh process, so that every time below includes the model's
 preparation (the first call in a process; the disk cache of prepared models is off):
@@ -9,6 +9,8 @@ preparation (the first call in a process; the disk cache of prepared models is o
           pose of the mesh searched);
   upright: the same with ``LocalizeParams(all_rests=False)`` (``localize --upright``: the file's z up
           only), the baseline the resting poses' extra cost is measured against;
+  0.15.0: ``ours`` with the package as it was at release 0.15.0 (``--baseline-ref``, a commit,
+          unpacked from git into a scratch folder), the baseline the speed-ups are measured against;
   Open3D: the frame's points (5 mm voxels), plane RANSAC ``segment_plane``, the points above the plane
           clustered with ``cluster_dbscan``, and per cluster of a plausible size FPFH features +
           ``registration_ransac_based_on_feature_matching``, refined by point-to-plane
@@ -29,11 +31,15 @@ import argparse
 import json
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
-METHODS = ("ours", "upright", "open3d")
+METHODS = ("ours", "upright", "0.15.0", "open3d")
+#: The commit of release 0.15.0 (the last before the speed-ups of issue 28's item 4).
+BASELINE_REF = "38d789a"
 VOXEL = 0.005  # m, the Open3D pipeline's voxel size (FPFH radius 5 voxels, normals 2)
 
 
@@ -123,8 +129,8 @@ def one(ds: str, scene_id: int, im_id: int, obj_id: int, method: str) -> dict:
 
     t0 = time.perf_counter()
     model = load_model(path, 0.001)
-    if method in ("ours", "upright"):
-        params = LocalizeParams(all_rests=method == "ours")
+    if method in ("ours", "upright", "0.15.0"):
+        params = LocalizeParams(all_rests=method != "upright")
         dets = localize(im.frame, [model], params=params)
         X = dets[0].X if dets else None
         timings = dets.timings_ms
@@ -140,7 +146,16 @@ def one(ds: str, scene_id: int, im_id: int, obj_id: int, method: str) -> dict:
     else:
         adds = min(bop.adds_error(pts, X, g) for g in gts) / info.diameter
         add = min(bop.pose_error(pts, X, g, info) for g in gts) / info.diameter
-    return {"ms": ms, "adds_d": adds, "add_d": add, "right": adds < 0.1, "timings_ms": timings}
+    import softgrasp
+
+    return {
+        "ms": ms,
+        "adds_d": adds,
+        "add_d": add,
+        "right": adds < 0.1,
+        "timings_ms": timings,
+        "package": str(Path(softgrasp.__file__).resolve().parent),
+    }
 
 
 def main():
@@ -158,6 +173,11 @@ def main():
     ap.add_argument(
         "--one", nargs=5, metavar=("DS", "SCENE", "IMAGE", "OBJ", "METHOD"), help=argparse.SUPPRESS
     )
+    ap.add_argument(
+        "--baseline-ref",
+        default=BASELINE_REF,
+        help=f"git commit the 0.15.0 row runs (default {BASELINE_REF})",
+    )
     args = ap.parse_args()
     if args.one:
         ds, s, i, o, m = args.one
@@ -167,6 +187,17 @@ def main():
 
     rows = {m: [] for m in args.methods}
     pairs = _pairs(args.images)
+    env = {m: dict(os.environ) for m in rows}
+    scratch = tempfile.TemporaryDirectory(prefix="bench_real_")
+    if "0.15.0" in rows:  # the package of the baseline commit, imported instead of this checkout's
+        root = Path(__file__).resolve().parents[1]
+        tar = subprocess.run(
+            ["git", "-C", str(root), "archive", args.baseline_ref, "softgrasp"],
+            capture_output=True,
+            check=True,
+        ).stdout
+        subprocess.run(["tar", "-x", "-C", scratch.name], input=tar, check=True)
+        env["0.15.0"]["PYTHONPATH"] = scratch.name
     for ds, s, i, o in tqdm(pairs, desc="(image, model) pairs, each in fresh processes"):
         for method in rows:
             out = subprocess.run(
@@ -174,8 +205,11 @@ def main():
                 capture_output=True,
                 text=True,
                 check=True,
+                env=env[method],
             )
             r = json.loads(out.stdout.strip().splitlines()[-1])
+            if method == "0.15.0" and not r["package"].startswith(scratch.name):
+                raise RuntimeError(f"the 0.15.0 row imported {r['package']}, not the baseline")
             r["pair"] = f"{os.path.basename(ds)}/{s:06d}/{i:06d} obj {o}"
             rows[method].append(r)
     print(
