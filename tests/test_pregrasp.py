@@ -10,6 +10,7 @@ from softgrasp.io import Frame
 from softgrasp.models import BRICK, load_model
 from softgrasp.perception.icp import (
     DepthView,
+    _sampled_area,
     camera_visible,
     likelihood,
     outer_surface,
@@ -320,10 +321,10 @@ def test_resting_pose_views_share_one_grid_looked_up_through_the_rotation():
         exact = cKDTree(view.points).query(q)[0]
         grid = np.linalg.norm(q - view.points[view.lookup(q)], axis=1)
         assert np.all(grid <= exact + np.sqrt(3) * view.grid_res)
-        pl = view.planes[view.cell(q)]
+        pl = view.tangent_planes(q)
         j = view.lookup(q)
         assert np.allclose(pl[:, :3], view.normals[j], atol=1e-5)
         assert np.allclose(pl[:, 3], (view.normals[j] * view.points[j]).sum(1), atol=1e-6)
         # the pose's height is the box's extent along the direction R turns up
         assert view.height == pytest.approx(np.ptp(surf.mesh[0] @ R[2]), abs=0.003)
-        assert view.area < surf.all_round.area  # the face on the table is not counted
+        assert view.area < _sampled_area(view.points)  # the face on the table is not counted

@@ -42,6 +42,7 @@ class ModelSurface:
     grid_idx: np.ndarray  # flat int32 nearest-sample index per cell
     mesh: tuple[np.ndarray, np.ndarray] | None = None
     rests: list[np.ndarray] | None = None  # resting rotations R (O to z-up), see Model.rests
+    sphere: bool = False  # samples seen from the whole sphere (``all_round``), not only from above
 
     @property
     def rest_rotations(self) -> list[np.ndarray]:
@@ -77,25 +78,17 @@ class ModelSurface:
     @cached_property
     def all_round(self) -> ModelSurface:
         """The mesh's surface seen from any direction of the sphere (samples, normals and a grid in
-        O, at most ``REST_GRID_CELLS`` cells), the common source of the further resting poses."""
-        v, tri = self.mesh
-        pts, nrm = outer_surface(
-            v, tri, 2 * ALL_ROUND_POINTS, 0, ALL_ROUND_AZIMUTHS, ALL_ROUND_ELEVATIONS
-        )
-        if len(pts) > ALL_ROUND_POINTS:
-            keep = np.sort(
-                np.random.default_rng(0).choice(len(pts), ALL_ROUND_POINTS, replace=False)
-            )
-            pts, nrm = pts[keep], nrm[keep]
-        return surface_from_points(
-            self.name, pts, nrm, self.symmetries, mesh=self.mesh, max_cells=REST_GRID_CELLS
-        )
+        O, at most ``REST_GRID_CELLS`` cells), the common source of the further resting poses;
+        this surface itself when it already is one (``sphere``)."""
+        if self.sphere:
+            return self
+        return all_round_surface(self.name, self.mesh, self.symmetries)
 
     def rotated(self, R: np.ndarray) -> ModelSurface:
         """This surface turned by R (3x3, O to O' = R O) into a resting pose: samples and normals in
-        O', its symmetries conjugated; the grid stays this one's, looked up through R. The samples
-        of the face it rests on stay (no camera above the table faces them, and the planar search
-        keeps the height), but leave its ``area``."""
+        O', its symmetries conjugated; the grid and its tangent planes stay this one's, looked up
+        through R (``grid_R``). The samples of the face it rests on stay (no camera above the table
+        faces them, and the planar search keeps the height), but leave its ``area``."""
         p, n = self.points @ R.T, self.normals @ R.T
         S4 = se3(R)
         syms = [S4 @ S @ invert(S4) for S in self.symmetries]
@@ -111,15 +104,15 @@ class ModelSurface:
             self.grid_idx,
             (self.mesh[0] @ R.T, self.mesh[1]) if self.mesh is not None else None,
             [np.eye(3)],
+            sphere=self.sphere,
         )
-        # The tangent planes are this surface's turned by R (offsets and distances do not change).
-        planes = self.planes.copy()
-        planes[:, :3] = planes[:, :3] @ R.T.astype(np.float32)
-        out._planes = planes
-        # The face it rests on (lowest 1 mm, facing down) is hidden by the table: not in its area.
-        hidden = (p[:, 2] < p[:, 2].min() + REST_FACE_TOL) & (n[:, 2] < -0.9)
-        out.area = _sampled_area(p[~hidden])
-        out.grid_R = np.asarray(R, dtype=float)
+        out._planes = self.planes  # in the grid's frame, shared
+        # q_grid = q_O' @ grid_R: q_O = q_O' @ R, then through this surface's own grid rotation.
+        out.grid_R = np.asarray(R, dtype=float) @ (
+            self.grid_R if self.grid_R is not None else np.eye(3)
+        )
+        if not self.sphere:  # the face it rests on (facing down) is hidden by the table
+            out.area = _sampled_area(p[~_resting_face(p, n)])
         return out
 
     @cached_property
@@ -129,7 +122,10 @@ class ModelSurface:
 
     @cached_property
     def area(self) -> float:
-        """Area of the sampled surface (m^2), from the 3 mm voxels the samples occupy."""
+        """Area of the sampled surface (m^2), from the 3 mm voxels the samples occupy; of a surface
+        seen from the whole sphere (``sphere``), without the face it rests on (hidden by the table)."""
+        if self.sphere:
+            return _sampled_area(self.points[~_resting_face(self.points, self.normals)])
         return _sampled_area(self.points)
 
     @property
@@ -156,7 +152,12 @@ class ModelSurface:
         """Flat grid cell (...,) of object-frame points (..., 3), clipped to the grid."""
         if self.grid_R is not None:  # a rotated view (``rotated``): the grid is its source's
             q_O = q_O @ self.grid_R
-        g = q_O * (1.0 / self.grid_res)
+        return self.grid_cell(q_O)
+
+    def grid_cell(self, q_G: np.ndarray) -> np.ndarray:
+        """Flat grid cell (...,) of points (..., 3) in the grid's frame (O, or for a rotated view
+        its source's frame: q_G = q_O @ grid_R), clipped to the grid."""
+        g = q_G * (1.0 / self.grid_res)
         g += self._offset
         np.clip(g, 0.0, self._hi, out=g)
         g = g.astype(np.int64)  # truncation is the floor: g >= 0 after the clip
@@ -174,18 +175,22 @@ class ModelSurface:
     @property
     def planes(self) -> np.ndarray:
         """(cells, 5) float32 per grid cell: the nearest sample's normal n, its plane offset n . m,
-        and the distance from the cell's centre to the sample (the tangent planes ICP fits to)."""
+        and the distance from the cell's centre to the sample (the tangent planes ICP fits to), in
+        the grid's frame (a rotated view's are its source's: see ``tangent_planes``)."""
         if self._planes is None:
             nx, ny, nz = self.grid_shape
             pts = self.points.astype(np.float32)
             nrm = self.normals.astype(np.float32)
+            if self.grid_R is not None:  # the samples in the grid's frame
+                pts, nrm = (
+                    pts @ self.grid_R.astype(np.float32),
+                    nrm @ self.grid_R.astype(np.float32),
+                )
             per_sample = np.column_stack([nrm, (nrm * pts).sum(axis=1)])
             planes = np.empty((self.grid_idx.size, 5), dtype=np.float32)
             planes[:, :4] = per_sample[self.grid_idx]
             # Cell centre to nearest sample, axis by axis (broadcast, no (cells, 3) index array).
-            # The samples in the grid's frame (a rotated view's cells lie in its source frame).
-            in_grid = pts if self.grid_R is None else pts @ self.grid_R.astype(np.float32)
-            m = in_grid[self.grid_idx].reshape(nx, ny, nz, 3)
+            m = pts[self.grid_idx].reshape(nx, ny, nz, 3)
             lo, r = np.asarray(self.grid_lo, dtype=np.float32), np.float32(self.grid_res)
             d2 = (lo[0] + r * np.arange(nx, dtype=np.float32)[:, None, None] - m[..., 0]) ** 2
             d2 += (lo[1] + r * np.arange(ny, dtype=np.float32)[None, :, None] - m[..., 1]) ** 2
@@ -194,11 +199,26 @@ class ModelSurface:
             self._planes = planes
         return self._planes
 
+    def tangent_planes(self, q_O: np.ndarray) -> np.ndarray:
+        """(..., 5) the tangent planes (``planes``) of the cells of object-frame points (..., 3),
+        their normals in O."""
+        pl = self.planes[self.cell(q_O)]
+        if self.grid_R is not None:
+            pl = pl.copy()
+            pl[..., :3] = pl[..., :3] @ self.grid_R.T.astype(np.float32)
+        return pl
+
     def warm(self) -> ModelSurface:
         """Build the lazily computed lookups (tangent planes, KD-tree) now, so that their cost is
         paid, and timed, in model preparation rather than inside the first ICP."""
         _ = self.planes, self.tree, self.area
         return self
+
+
+def _resting_face(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Mask (N,) of the samples (z up) on the face the surface rests on: within ``REST_FACE_TOL``
+    of the lowest sample and facing down."""
+    return (points[:, 2] < points[:, 2].min() + REST_FACE_TOL) & (normals[:, 2] < -0.9)
 
 
 def _sampled_area(points: np.ndarray, v: float = 0.003) -> float:
@@ -341,16 +361,43 @@ ALL_ROUND_AZIMUTHS = 12
 REST_FACE_TOL = 0.001
 
 
+def all_round_surface(name: str, mesh, symmetries) -> ModelSurface:
+    """The surface of a mesh (vertices, triangles) seen from any direction of the sphere
+    (``ALL_ROUND_*``), with a grid of at most ``REST_GRID_CELLS`` cells: one preparation that every
+    resting pose of the mesh is a rotated view of (``ModelSurface.rotated``)."""
+    v, tri = mesh
+    pts, nrm = outer_surface(
+        v, tri, 2 * ALL_ROUND_POINTS, 0, ALL_ROUND_AZIMUTHS, ALL_ROUND_ELEVATIONS
+    )
+    if len(pts) > ALL_ROUND_POINTS:
+        keep = np.sort(np.random.default_rng(0).choice(len(pts), ALL_ROUND_POINTS, replace=False))
+        pts, nrm = pts[keep], nrm[keep]
+    out = surface_from_points(name, pts, nrm, symmetries, mesh=mesh, max_cells=REST_GRID_CELLS)
+    out.sphere = True
+    return out
+
+
 def prepare(
     model, n_points: int = 3000, seed: int = 0, max_cells: int | None = None
 ) -> ModelSurface:
-    """The ``ModelSurface`` of a ``models.Model`` (outer surface, cached per model object), or the
-    argument itself when it already is one."""
+    """The ``ModelSurface`` of a ``models.Model`` (cached per model object), or the argument itself
+    when it already is one. A model with one resting pose (the blocks: studs up) gets the outer
+    surface seen from the upper hemisphere (``n_points`` samples, a grid of at most ``max_cells``);
+    a mesh with several gets the surface seen from the whole sphere (``all_round_surface``), which
+    its file's z up and every further pose share."""
     if isinstance(model, ModelSurface):
         return model.warm()
     hit = _CACHE.get(id(model))
     if hit is not None and hit[0] is model:
         return hit[1].warm()
+    rests = model.resting_rotations()
+    if len(rests) > 1:
+        surface = all_round_surface(
+            model.name, (model.vertices, model.triangles), list(model.symmetries)
+        )
+        surface.rests = rests
+        _CACHE[id(model)] = (model, surface)
+        return surface.warm()
     pts, nrm = outer_surface(model.vertices, model.triangles, 3 * n_points, seed)
     if len(pts) > n_points:
         keep = np.random.default_rng(seed).choice(len(pts), n_points, replace=False)
@@ -363,7 +410,7 @@ def prepare(
         mesh=(model.vertices, model.triangles),
         max_cells=max_cells,
     )
-    surface.rests = model.resting_rotations()
+    surface.rests = rests
     _CACHE[id(model)] = (model, surface)
     return surface.warm()
 
@@ -649,7 +696,7 @@ def table_icp(
     s = np.array(states, dtype=float, copy=True)
     P = np.asarray(points_T, dtype=float)[None]  # (1, N, 3)
     fix = np.diag([0.0, 0.0, 0.0 if free_z else 1e9, 0.0])
-    planes = surface.planes
+    planes, grid_R = surface.planes, surface.grid_R
     score = np.zeros(len(s))
     for it, d_max in enumerate(schedule):
         if prune_after is not None and it == prune_after and len(s) > keep:
@@ -659,14 +706,17 @@ def table_icp(
         R = np.zeros((len(s), 3, 3))
         R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -sn, sn, c, 1.0
         a = P - s[:, None, :3]  # (K, N, 3) lever arms in T
-        q = a @ R  # the points in O
         if it >= len(schedule) - exact_last:  # exact nearest samples (KD-tree)
+            q = a @ R  # the points in O
             dist, idx = surface.tree.query(q.reshape(-1, 3))
             n = surface.normals[idx].reshape(q.shape)
             r = ((q - surface.points[idx].reshape(q.shape)) * n).sum(-1)
             near = dist.reshape(q.shape[:2]) < d_max
-        else:  # the grid's tangent planes
-            pl = planes[surface.cell(q)]  # (K, N, 5): normal, offset, distance
+        else:  # the grid's tangent planes, in the grid's frame G (O, or a rotated view's source)
+            if grid_R is not None:
+                R = R @ grid_R  # T to G; the residual n . q - offset is the same in any frame
+            q = a @ R  # the points in G
+            pl = planes[surface.grid_cell(q)]  # (K, N, 5): normal, offset, distance
             n = pl[..., :3]
             r = (q * n).sum(-1) - pl[..., 3]  # point-to-plane residuals
             near = pl[..., 4] < d_max

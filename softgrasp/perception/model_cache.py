@@ -20,7 +20,7 @@ import numpy as np
 from .icp import ModelSurface
 
 #: Bumped whenever preparation changes what it computes.
-FORMAT = 3
+FORMAT = 4
 
 _MEMORY: dict[tuple, ModelSurface] = {}
 
@@ -53,6 +53,7 @@ def _save(file: Path, s: ModelSurface) -> None:
         grid_res=np.array(s.grid_res),
         grid_shape=np.asarray(s.grid_shape),
         grid_idx=s.grid_idx,
+        sphere=np.array(s.sphere),
     )
     if s.mesh is not None:
         arrays["mesh_v"], arrays["mesh_t"] = s.mesh
@@ -84,6 +85,7 @@ def _load(file: Path) -> ModelSurface:
             z["grid_idx"],
             mesh,
             rests,
+            bool(z["sphere"]),
         )
 
 
