@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse import coo_matrix
+from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull
 
@@ -71,11 +71,11 @@ def pixel_rays(K: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     """(H*W, 3) float32 rays (x/z, y/z, 1) of every pixel in the camera frame."""
     H, W = shape
     K = np.asarray(K, dtype=float)
-    u, v = np.meshgrid(np.arange(W), np.arange(H))
-    rays = np.stack(
-        [(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], np.ones_like(u, dtype=float)], -1
-    )
-    return rays.reshape(-1, 3).astype(np.float32)
+    rays = np.empty((H, W, 3), dtype=np.float32)  # x/z per column, y/z per row, broadcast
+    rays[..., 0] = ((np.arange(W) - K[0, 2]) / K[0, 0]).astype(np.float32)[None, :]
+    rays[..., 1] = ((np.arange(H) - K[1, 2]) / K[1, 1]).astype(np.float32)[:, None]
+    rays[..., 2] = 1.0
+    return rays.reshape(-1, 3)
 
 
 _RAYS: dict = {}
@@ -175,9 +175,17 @@ def table_frame(plane: np.ndarray, X_RC: np.ndarray) -> np.ndarray:
 
 
 def _inside_hull(xy: np.ndarray, hull_xy: np.ndarray, margin: float) -> np.ndarray:
+    """Mask (N,) of the points xy (N, 2) inside the convex hull of ``hull_xy`` grown by ``margin``:
+    edge by edge, each testing only the points no edge before has put outside."""
     hull = ConvexHull(hull_xy)
     eq = hull.equations  # a x + b y + c <= 0 inside
-    return np.all(xy @ eq[:, :2].T + eq[:, 2] <= margin, axis=1)
+    x, y = xy[:, 0], xy[:, 1]
+    todo = np.flatnonzero((x >= hull_xy[:, 0].min() - margin) & (x <= hull_xy[:, 0].max() + margin))
+    for a, b, c in eq:
+        todo = todo[x[todo] * a + y[todo] * b + c <= margin]
+    out = np.zeros(len(xy), dtype=bool)
+    out[todo] = True
+    return out
 
 
 def cluster_organized(
@@ -187,8 +195,14 @@ def cluster_organized(
     graph joining points (N, 3) at flat pixel indices ``pixels`` that lie within ``radius_px`` pixels
     and ``eps`` metres of each other (PCL's organized connected components; the pixel window bridges
     a few missing readings)."""
-    H, W = shape
     n = len(pixels)
+    if n == 0:
+        return np.zeros(0, dtype=np.int32)
+    # Only the box of rows and columns the points occupy (the window never reaches past it).
+    v, u = np.divmod(np.asarray(pixels, dtype=np.int64), shape[1])
+    v0, u0 = int(v.min()), int(u.min())
+    H, W = int(v.max()) + 1 - v0, int(u.max()) + 1 - u0
+    pixels = (v - v0) * W + (u - u0)
     index = np.full(H * W, -1, dtype=np.int32)
     index[pixels] = np.arange(n, dtype=np.int32)
     index = index.reshape(H, W)
@@ -214,7 +228,8 @@ def cluster_organized(
             rows.append(ia[near])
             cols.append(ib[near])
     rows, cols = np.concatenate(rows), np.concatenate(cols)
-    graph = coo_matrix((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(n, n))
+    # float64 CSR, the form connected_components works on (no second conversion inside)
+    graph = csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
     return connected_components(graph, directed=False)[1]
 
 
