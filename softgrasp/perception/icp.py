@@ -260,8 +260,10 @@ def outer_surface(
     # A ray from ``far`` out along a direction back to a sample sees it when it hits nothing
     # before. A sample seen once is settled, so each later ring of directions (one elevation, all
     # azimuths, cast at once) casts only for the rest: the same result as casting every pair, a
-    # fraction of the rays.
-    for el in np.radians(elevations_deg):
+    # fraction of the rays. The rings of one direction (straight up or down) go first: they settle
+    # a whole face for a ray per sample, where a ring of azimuths casts one per direction facing it.
+    order = sorted(elevations_deg, key=lambda e: (abs(abs(e) - 90) > 1e-6, abs(e)))
+    for el in np.radians(order):
         az = np.linspace(
             0, 2 * np.pi, n_azimuth if abs(el) < np.pi / 2 - 1e-6 else 1, endpoint=False
         )
