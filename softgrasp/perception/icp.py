@@ -146,7 +146,7 @@ class ModelSurface:
         """Nearest-sample index (...,) for object-frame points (..., 3). Points outside the grid get
         the sample nearest to the closest border cell, which is at least ``grid margin`` away, so a
         correspondence distance test below the margin rejects them."""
-        return self.grid_idx[self.cell(q_O)]
+        return np.take(self.grid_idx, self.cell(q_O))
 
     def cell(self, q_O: np.ndarray) -> np.ndarray:
         """Flat grid cell (...,) of object-frame points (..., 3), clipped to the grid."""
@@ -157,11 +157,22 @@ class ModelSurface:
     def grid_cell(self, q_G: np.ndarray) -> np.ndarray:
         """Flat grid cell (...,) of points (..., 3) in the grid's frame (O, or for a rotated view
         its source's frame: q_G = q_O @ grid_R), clipped to the grid."""
-        g = q_G * (1.0 / self.grid_res)
-        g += self._offset
-        np.clip(g, 0.0, self._hi, out=g)
-        g = g.astype(np.int64)  # truncation is the floor: g >= 0 after the clip
-        return g[..., 0] * self._istrides[0] + g[..., 1] * self._istrides[1] + g[..., 2]
+        return self.grid_cell_xyz(q_G[..., 0], q_G[..., 1], q_G[..., 2])
+
+    def grid_cell_xyz(self, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """``grid_cell`` of the points given axis by axis (three arrays of one shape)."""
+        inv = 1.0 / self.grid_res
+        flat = None
+        for k, v in enumerate((x, y, z)):
+            g = v * inv
+            g += self._offset[k]
+            np.maximum(g, 0.0, out=g)
+            np.minimum(g, self._hi[k], out=g)
+            np.floor(g, out=g)  # g >= 0 after the clip: the floor is the truncation
+            if k < 2:
+                g *= self._istrides[k]
+            flat = g if flat is None else flat + g  # whole numbers, exact in float64
+        return flat.astype(np.int64)
 
     def __post_init__(self):
         shape = np.asarray(self.grid_shape, dtype=np.int32)
@@ -696,7 +707,8 @@ def table_icp(
     ``exact_last`` iterations match exact nearest samples (KD-tree) instead of the grid's.
     """
     s = np.array(states, dtype=float, copy=True)
-    P = np.asarray(points_T, dtype=float)[None]  # (1, N, 3)
+    Px, Py, Pz = np.asarray(points_T, dtype=float).T.copy()  # (N,) each: axis by axis, since
+    # numpy is slow at broadcasting over a last axis of length 3
     fix = np.diag([0.0, 0.0, 0.0 if free_z else 1e9, 0.0])
     planes, grid_R = surface.planes, surface.grid_R
     score = np.zeros(len(s))
@@ -707,29 +719,36 @@ def table_icp(
         c, sn = np.cos(s[:, 3]), np.sin(s[:, 3])
         R = np.zeros((len(s), 3, 3))
         R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -sn, sn, c, 1.0
-        a = P - s[:, None, :3]  # (K, N, 3) lever arms in T
-        if it >= len(schedule) - exact_last:  # exact nearest samples (KD-tree)
-            q = a @ R  # the points in O
+        ax, ay, az = Px - s[:, 0:1], Py - s[:, 1:2], Pz - s[:, 2:3]  # (K, N) lever arms in T
+        exact = it >= len(schedule) - exact_last
+        if not exact and grid_R is not None:
+            R = R @ grid_R  # T to the grid's frame G (a rotated view's source); n . q - offset is
+            # the same in any frame
+        # q = a @ R: the points in O (exact matches) or in G (the grid's tangent planes)
+        qx, qy, qz = (
+            ax * R[:, 0, j, None] + ay * R[:, 1, j, None] + az * R[:, 2, j, None] for j in range(3)
+        )
+        if exact:  # exact nearest samples (KD-tree)
+            q = np.stack([qx, qy, qz], -1)
             dist, idx = surface.tree.query(q.reshape(-1, 3))
             n = surface.normals[idx].reshape(q.shape)
             r = ((q - surface.points[idx].reshape(q.shape)) * n).sum(-1)
             near = dist.reshape(q.shape[:2]) < d_max
-        else:  # the grid's tangent planes, in the grid's frame G (O, or a rotated view's source)
-            if grid_R is not None:
-                R = R @ grid_R  # T to G; the residual n . q - offset is the same in any frame
-            q = a @ R  # the points in G
-            pl = planes[surface.grid_cell(q)]  # (K, N, 5): normal, offset, distance
-            n = pl[..., :3]
-            r = (q * n).sum(-1) - pl[..., 3]  # point-to-plane residuals
+            nx, ny, nz = n[..., 0], n[..., 1], n[..., 2]
+        else:
+            pl = np.take(planes, surface.grid_cell_xyz(qx, qy, qz), axis=0)  # (K, N, 5)
+            nx, ny, nz = pl[..., 0], pl[..., 1], pl[..., 2]  # normal, offset, distance
+            r = qx * nx + qy * ny + qz * nz - pl[..., 3]  # point-to-plane residuals
             near = pl[..., 4] < d_max
         w = near / (1.0 + (r / cauchy) ** 2)
-        n_T = n @ R.transpose(0, 2, 1)
-        J = np.concatenate(
-            [n_T, (a[..., 0] * n_T[..., 1] - a[..., 1] * n_T[..., 0])[..., None]], -1
-        )
-        Jw = J * w[..., None]
-        A = Jw.transpose(0, 2, 1) @ J
-        b = (Jw.transpose(0, 2, 1) @ r[..., None])[..., 0]
+        # n_T = n @ R^T, and the Jacobian (K, 4, N): the normal in T, and the lever arm's moment
+        nt = [
+            nx * R[:, i, 0, None] + ny * R[:, i, 1, None] + nz * R[:, i, 2, None] for i in range(3)
+        ]
+        J = np.stack([nt[0], nt[1], nt[2], ax * nt[1] - ay * nt[0]], axis=1)
+        Jw = J * w[:, None, :]
+        A = Jw @ J.transpose(0, 2, 1)
+        b = (Jw @ r[..., None])[..., 0]
         wsum = w.sum(axis=1)
         A += (1e-6 * (wsum + 1))[:, None, None] * np.diag([1.0, 1.0, 1.0, 1e-3]) + fix
         s += np.linalg.solve(A, b[..., None])[..., 0]
