@@ -150,3 +150,35 @@ def test_inside_hull_edge_by_edge_matches_the_hull_equations():
         want = np.all(xy @ eq[:, :2].T + eq[:, 2] <= margin, axis=1)
         got = _inside_hull(xy, hull_xy, margin)
         assert 1000 < want.sum() < 19000 and np.array_equal(got, want)
+
+
+def test_organized_clustering_matches_one_graph_of_every_window_pair():
+    """The two-round components are those of the graph of every pair of points within the pixel
+    window and eps, built directly (KD-tree on (pixel, depth) and one connected_components)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    rng = np.random.default_rng(5)
+    H, W = 30, 40
+    v, u = np.divmod(np.arange(H * W), W)
+    pix = np.flatnonzero(rng.random(H * W) < 0.45)  # sparse: many joins only bridge a gap
+    pts = np.column_stack([u, v, rng.integers(0, 3, H * W) * 0.004]).astype(np.float32)[pix]
+    pts[:, :2] *= 0.0028  # 2.8 mm a pixel, depth in steps of 4 mm: no pair at eps exactly
+    pairs = cKDTree(np.column_stack([u[pix], v[pix]])).query_pairs(
+        2.0 * np.sqrt(2) + 1e-9, output_type="ndarray"
+    )
+    du, dv = (
+        np.abs(u[pix][pairs[:, 0]] - u[pix][pairs[:, 1]]),
+        np.abs(v[pix][pairs[:, 0]] - v[pix][pairs[:, 1]]),
+    )
+    d2 = ((pts[pairs[:, 0]] - pts[pairs[:, 1]]) ** 2).sum(1)
+    keep = (du <= 2) & (dv <= 2) & (d2 < np.float32(0.006**2))
+    e = pairs[keep]
+    n = len(pix)
+    want = connected_components(
+        coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n)), directed=False
+    )[1]
+    got = cluster_organized(pix, pts, (H, W), eps=0.006, radius_px=2)
+    assert 5 < want.max() < n / 3
+    assert np.array_equal(got, want)

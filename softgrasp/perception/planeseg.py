@@ -206,31 +206,62 @@ def cluster_organized(
     index = np.full(H * W, -1, dtype=np.int32)
     index[pixels] = np.arange(n, dtype=np.int32)
     index = index.reshape(H, W)
-    # The points as an image (one row per pixel), so that each offset of the window is a shifted
-    # view rather than a gather.
-    img = np.zeros((H * W, 3), dtype=points.dtype)
-    img[pixels] = points
-    img = img.reshape(H, W, 3)
-    x, y, z = img[..., 0], img[..., 1], img[..., 2]
+    # The points as three images, NaN where there is none (a distance to NaN fails the test), so
+    # that each offset of the window is a shifted view rather than a gather.
+    x, y, z = (np.full(H * W, np.nan, dtype=points.dtype) for _ in range(3))
+    for k, img in enumerate((x, y, z)):
+        img[pixels] = points[:, k]
+    x, y, z = x.reshape(H, W), y.reshape(H, W), z.reshape(H, W)
     eps2 = np.asarray(eps * eps, dtype=points.dtype)
     rows, cols = [], []
-    for dv in range(radius_px + 1):  # the forward half of the window
-        for du in range(-radius_px, radius_px + 1):
-            if not (dv > 0 or du > 0):
-                continue
-            a_u, b_u = slice(max(0, -du), W - max(0, du)), slice(max(0, du), W - max(0, -du))
-            a_v, b_v = slice(0, H - dv), slice(dv, H)
-            ia, ib = index[a_v, a_u], index[b_v, b_u]
-            dx = x[a_v, a_u] - x[b_v, b_u]
-            dy = y[a_v, a_u] - y[b_v, b_u]
-            dz = z[a_v, a_u] - z[b_v, b_u]
-            near = (ia >= 0) & (ib >= 0) & (dx * dx + dy * dy + dz * dz < eps2)
-            rows.append(ia[near])
-            cols.append(ib[near])
-    rows, cols = np.concatenate(rows), np.concatenate(cols)
-    # float64 CSR, the form connected_components works on (no second conversion inside)
+    offsets = _forward_offsets(radius_px)
+    for dv, du in offsets:
+        a_u, b_u = slice(max(0, -du), W - max(0, du)), slice(max(0, du), W - max(0, -du))
+        a_v, b_v = slice(0, H - dv), slice(dv, H)
+        d = x[a_v, a_u] - x[b_v, b_u]
+        d2 = d * d
+        d = y[a_v, a_u] - y[b_v, b_u]
+        d *= d
+        d2 += d
+        d = z[a_v, a_u] - z[b_v, b_u]
+        d *= d
+        d2 += d
+        near = d2 < eps2
+        rows.append(index[a_v, a_u][near])
+        cols.append(index[b_v, b_u][near])
+    # Components in two rounds, the same partition as of the whole graph at once: first over the
+    # edges to the right and down neighbours (most of the joins), then over the labels those give,
+    # joined by the other offsets' edges between different labels (few).
+    first = [k for k, (dv, du) in enumerate(offsets) if dv + abs(du) == 1]
+    rest = [k for k in range(len(rows)) if k not in first]
+    lab = _components(
+        np.concatenate([rows[k] for k in first]), np.concatenate([cols[k] for k in first]), n
+    )
+    ra = lab[np.concatenate([rows[k] for k in rest])] if rest else np.zeros(0, dtype=lab.dtype)
+    ca = lab[np.concatenate([cols[k] for k in rest])] if rest else np.zeros(0, dtype=lab.dtype)
+    cross = ra != ca
+    lab = _components(ra[cross], ca[cross], int(lab.max()) + 1)[lab]
+    # Numbered by each component's first point, as one connected_components call numbers them.
+    _, first_point = np.unique(lab, return_index=True)
+    rank = np.empty(len(first_point), dtype=np.int32)
+    rank[np.argsort(first_point, kind="stable")] = np.arange(len(first_point), dtype=np.int32)
+    return rank[lab]
+
+
+def _forward_offsets(radius_px: int) -> list[tuple[int, int]]:
+    """The (dv, du) pixel offsets of the forward half of a window of ``radius_px`` pixels."""
+    return [
+        (dv, du)
+        for dv in range(radius_px + 1)
+        for du in sorted(range(-radius_px, radius_px + 1), key=abs)
+        if dv > 0 or du > 0
+    ]
+
+
+def _components(rows: np.ndarray, cols: np.ndarray, n: int) -> np.ndarray:
+    """Labels (n,) of the connected components of the undirected graph with edges rows-cols."""
     graph = csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
-    return connected_components(graph, directed=False)[1]
+    return connected_components(graph, directed=False)[1].astype(np.int32)
 
 
 def plane_seg(
