@@ -647,6 +647,7 @@ class IcpParams:
     full_schedule: tuple[float, ...] = (0.005, 0.004, 0.004, 0.003, 0.003, 0.003, 0.003, 0.003)
     cauchy: float = 0.003
     prune_after: int = 4  # planar iterations run on every start before pruning ...
+    coarse_stride: int = 2  # ... on every this-th of the segment points (coarse to fine) ...
     keep: int = 3  # ... to this many distinct best starts
     max_points: int = 150  # segment points used by the batched planar stage
     max_points_full: int = 2000  # and by the polish
@@ -699,16 +700,20 @@ def table_icp(
     prune_after: int | None = None,
     keep: int = 4,
     exact_last: int = 0,
+    coarse_stride: int = 1,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Batched point-to-plane ICP of an object standing on the table, on table-frame points (N, 3):
     (K, 4) states (x, y, z, theta) of X_TO = [Rz(theta), (x, y, z)] -> (K', 4) converged states and
     their inlier scores (sum of the ICP weights). z stays fixed unless ``free_z``. After
     ``prune_after`` iterations only the ``keep`` distinct best states go on (K' <= keep). The last
-    ``exact_last`` iterations match exact nearest samples (KD-tree) instead of the grid's.
+    ``exact_last`` iterations match exact nearest samples (KD-tree) instead of the grid's. The
+    iterations before the pruning use every ``coarse_stride``-th point only (coarse to fine).
     """
     s = np.array(states, dtype=float, copy=True)
-    Px, Py, Pz = np.asarray(points_T, dtype=float).T.copy()  # (N,) each: axis by axis, since
-    # numpy is slow at broadcasting over a last axis of length 3
+    fine = np.asarray(points_T, dtype=float).T.copy()  # (3, N): axis by axis, since numpy is slow
+    # at broadcasting over a last axis of length 3
+    coarse = prune_after is not None and coarse_stride > 1 and len(s) > keep
+    Px, Py, Pz = fine[:, ::coarse_stride] if coarse else fine
     fix = np.diag([0.0, 0.0, 0.0 if free_z else 1e9, 0.0])
     planes, grid_R = surface.planes, surface.grid_R
     score = np.zeros(len(s))
@@ -716,6 +721,7 @@ def table_icp(
         if prune_after is not None and it == prune_after and len(s) > keep:
             sel = _distinct_states(s, score, surface.z_order, keep)
             s, score = s[sel], score[sel]
+            Px, Py, Pz = fine
         c, sn = np.cos(s[:, 3]), np.sin(s[:, 3])
         R = np.zeros((len(s), 3, 3))
         R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -sn, sn, c, 1.0

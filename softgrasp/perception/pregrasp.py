@@ -102,7 +102,10 @@ class LocalizeParams:
     min_points: int = 40  # smaller segments are skipped before ICP ...
     min_point_fraction: float = 0.08  # ... and those with fewer than this share of the points the
     # model would give at the segment's distance (see expected_points)
-    polish_top: int = 1  # best planar hypotheses polished (height free) per model
+    polish_top: int = 1  # best planar hypotheses polished (height free) per model ...
+    polish_floor: float = 0.5  # ... when the best planar likelihood reaches this share of tau_l
+    # (the polish lifts a likelihood by at most 0.09 on the real set and simulated scenes, so a
+    # planar hypothesis below half of tau_l cannot reach it; 0: polish always)
     all_rests: bool = True  # search every resting pose of a mesh; False: only its file's z up
     duplicate_distance: float = 0.005  # one object: same model, origins closer than this (m) ...
     duplicate_share: float = 0.5  # ... or than this share of the model's smallest extent (two
@@ -213,6 +216,7 @@ def _planar_rest(seg, surf, ps, view, step_deg, p, seg_T, centre, diameter, keep
         cauchy=p.icp.cauchy,
         prune_after=None if keep_all else p.icp.prune_after,
         keep=p.icp.keep,
+        coarse_stride=p.icp.coarse_stride,
     )
     X_RO = np.stack([ps.X_RT @ planar_pose(si) for si in s])
     l, _, _ = likelihood(transform_points(ps.X_RT, pts_T_full), surf, X_RO, view, p.likelihood)
@@ -244,6 +248,7 @@ def localize_segment(
     params: LocalizeParams,
     keep: list | None = None,
     seg_index: int = -1,
+    min_likelihood: float = 0.0,
 ) -> tuple[int, np.ndarray, float, float, float] | str:
     """Best (model index, X_RO, likelihood, f_seg, f_model) over the models for one segment, or why
     no model can be the segment.
@@ -253,7 +258,9 @@ def localize_segment(
     distinct best after a few iterations; the likelihood of the survivors. Per model, the
     ``polish_top`` best of them over all its resting poses are polished with the height free
     (x, y, z, theta; the tilt stays the table's, which the plane fit knows far better than a few
-    hundred noisy object points); the best likelihood wins.
+    hundred noisy object points); the best likelihood wins. A model whose best planar
+    likelihood stays below ``polish_floor`` times ``min_likelihood`` is not polished: it could not
+    be reported.
     """
     p = params
     if len(seg.points) < p.min_points:
@@ -286,6 +293,10 @@ def localize_segment(
                 )
             planar.append((k, surf, s, l))
         if not planar:
+            continue
+        best_planar = max(float(l.max()) for _, _, _, l in planar)
+        if best_planar < p.polish_floor * min_likelihood:
+            reasons.append(f"planar likelihood {best_planar:.2f} as {model_surf.name}")
             continue
         # The polish_top most likely planar hypotheses over the model's resting poses.
         owner = np.concatenate([np.full(len(l), i) for i, (_, _, _, l) in enumerate(planar)])
@@ -333,7 +344,7 @@ def localize(
     out = Detections(planeseg=ps, reason=ps.reason)
     keep = out.hypotheses if keep_hypotheses else None
     for si, seg in enumerate(ps.segments):
-        best = localize_segment(seg, surfaces, ps, view, step_deg, params, keep, si)
+        best = localize_segment(seg, surfaces, ps, view, step_deg, params, keep, si, min_likelihood)
         if isinstance(best, str):
             out.skipped.append((si, best))
             continue
