@@ -326,13 +326,14 @@ def plane_seg(
     table_pts = pts_sub[near[:: max(1, len(near) // 4000)]]
     hull_xy = transform_points(X_TC, table_pts)[:, :2]
     pts_C = rays[fg] * flat[fg, None]
-    inside = _inside_hull(transform_points(X_TC, pts_C)[:, :2], hull_xy, p.hull_margin)
+    xy_T = np.column_stack([pts_C @ X_TC[k, :3] + X_TC[k, 3] for k in range(2)])  # on the table
+    inside = _inside_hull(xy_T, hull_xy, p.hull_margin)
     fg, pts_C = fg[inside], pts_C[inside]
     result.foreground = fg
     if len(fg) == 0:
         result.reason = "no point above the plane lies over the table"
         return result
-    pts_R = transform_points(X_RC, pts_C)
+    pts_R = transform_points(X_RC, pts_C) if has_world else pts_C.astype(float)
     labels = cluster_organized(fg, pts_C, depth.shape, p.cluster_eps, p.cluster_radius_px)
     segments = []
     counts = np.bincount(labels)
