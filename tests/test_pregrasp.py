@@ -328,3 +328,32 @@ def test_resting_pose_views_share_one_grid_looked_up_through_the_rotation():
         # the pose's height is the box's extent along the direction R turns up
         assert view.height == pytest.approx(np.ptp(surf.mesh[0] @ R[2]), abs=0.003)
         assert view.area < _sampled_area(view.points)  # the face on the table is not counted
+
+
+def test_planar_icp_of_several_resting_poses_in_one_batch_equals_one_run_each():
+    """table_icp over the views of one grid at once (each state through its view's rotation,
+    pruned among its view's states) converges to the states of one run per view."""
+    from softgrasp.models import Model
+    from softgrasp.perception.icp import IcpParams, in_plane_starts, table_icp
+
+    v = np.array([[x, y, z] for x in (0, 0.12) for y in (0, 0.06) for z in (0, 0.03)], float)
+    tri = np.array(
+        [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+         [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]
+    )  # fmt: skip
+    surf = prepare(Model("box", v - v.mean(axis=0), tri))
+    views = [surf.rested(k) for k in (0, 1, 2)]
+    rng = np.random.default_rng(2)
+    pts = views[1].points[views[1].points[:, 2] > views[1].z_min + 0.002][::9]
+    pts = pts + rng.normal(0, 0.0008, pts.shape) + [0.006, -0.004, -views[1].z_min]
+    p = IcpParams()
+    kw = dict(cauchy=p.cauchy, prune_after=p.prune_after, keep=p.keep, coarse_stride=2)
+    starts = [in_plane_starts(np.array([0.0, 0.0, -w.z_min]), 10.0, w.z_order) for w in views]
+    group = np.concatenate([np.full(len(st), g) for g, st in enumerate(starts)])
+    s, score, g = table_icp(
+        pts, surf, np.concatenate(starts), p.planar_schedule, views=views, group=group, **kw
+    )
+    for k, w in enumerate(views):
+        s1, score1 = table_icp(pts, w, starts[k], p.planar_schedule, **kw)
+        assert np.allclose(s[g == k], s1, atol=1e-9) and np.allclose(score[g == k], score1)
+    assert len(np.unique(g)) == 3 and len(s) == 3 * p.keep  # pruned view by view

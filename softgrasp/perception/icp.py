@@ -107,6 +107,7 @@ class ModelSurface:
             sphere=self.sphere,
         )
         out._planes = self.planes  # in the grid's frame, shared
+        out.grid_source = self if self.grid_R is None else self.grid_source
         # q_grid = q_O' @ grid_R: q_O = q_O' @ R, then through this surface's own grid rotation.
         out.grid_R = np.asarray(R, dtype=float) @ (
             self.grid_R if self.grid_R is not None else np.eye(3)
@@ -181,7 +182,8 @@ class ModelSurface:
         self._istrides = (int(shape[1]) * int(shape[2]), int(shape[2]))
         self._planes = None
         self._rested: dict[int, ModelSurface] = {}
-        self.grid_R: np.ndarray | None = None  # set by ``rotated``: q_grid = q @ grid_R
+        self.grid_R: np.ndarray | None = None  # set by ``rotated``: q_grid = q @ grid_R ...
+        self.grid_source: ModelSurface | None = None  # ... the surface whose frame that is
 
     @property
     def planes(self) -> np.ndarray:
@@ -701,13 +703,20 @@ def table_icp(
     keep: int = 4,
     exact_last: int = 0,
     coarse_stride: int = 1,
-) -> tuple[np.ndarray, np.ndarray]:
+    views: list[ModelSurface] | None = None,
+    group: np.ndarray | None = None,
+):
     """Batched point-to-plane ICP of an object standing on the table, on table-frame points (N, 3):
     (K, 4) states (x, y, z, theta) of X_TO = [Rz(theta), (x, y, z)] -> (K', 4) converged states and
     their inlier scores (sum of the ICP weights). z stays fixed unless ``free_z``. After
     ``prune_after`` iterations only the ``keep`` distinct best states go on (K' <= keep). The last
     ``exact_last`` iterations match exact nearest samples (KD-tree) instead of the grid's. The
     iterations before the pruning use every ``coarse_stride``-th point only (coarse to fine).
+
+    With ``views`` (views of ``surface``'s grid, ``rotated``: e.g. a model's resting poses) and
+    ``group`` (K,) the view of each state, the states of all views run at once, each matched
+    through its view's rotation and pruned among its view's; then the result is (states, scores,
+    group).
     """
     s = np.array(states, dtype=float, copy=True)
     fine = np.asarray(points_T, dtype=float).T.copy()  # (3, N): axis by axis, since numpy is slow
@@ -716,10 +725,26 @@ def table_icp(
     Px, Py, Pz = fine[:, ::coarse_stride] if coarse else fine
     fix = np.diag([0.0, 0.0, 0.0 if free_z else 1e9, 0.0])
     planes, grid_R = surface.planes, surface.grid_R
+    if views is not None:
+        if exact_last:
+            raise ValueError("table_icp: exact nearest samples need one surface, not views")
+        group = np.asarray(group, dtype=np.int64)
+        view_G = np.stack([np.eye(3) if v.grid_R is None else v.grid_R for v in views])
+        grid_R = view_G[group]  # (K, 3, 3)
     score = np.zeros(len(s))
     for it, d_max in enumerate(schedule):
         if prune_after is not None and it == prune_after and len(s) > keep:
-            sel = _distinct_states(s, score, surface.z_order, keep)
+            if views is None:
+                sel = _distinct_states(s, score, surface.z_order, keep)
+            else:  # among each view's own states
+                sel = np.concatenate(
+                    [
+                        mine[_distinct_states(s[mine], score[mine], views[g].z_order, keep)]
+                        for g in range(len(views))
+                        if len(mine := np.flatnonzero(group == g))
+                    ]
+                )
+                group, grid_R = group[sel], grid_R[sel]
             s, score = s[sel], score[sel]
             Px, Py, Pz = fine
         c, sn = np.cos(s[:, 3]), np.sin(s[:, 3])
@@ -759,7 +784,7 @@ def table_icp(
         A += (1e-6 * (wsum + 1))[:, None, None] * np.diag([1.0, 1.0, 1.0, 1e-3]) + fix
         s += np.linalg.solve(A, b[..., None])[..., 0]
         score = wsum
-    return s, score
+    return (s, score) if views is None else (s, score, group)
 
 
 def _rotvec_matrix(w: np.ndarray) -> np.ndarray:

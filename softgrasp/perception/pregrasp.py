@@ -193,34 +193,46 @@ def expected_points(surface: ModelSurface, distance: float, fx: float) -> float:
     return 0.5 * surface.area * (fx / distance) ** 2
 
 
-def _planar_rest(seg, surf, ps, view, step_deg, p, seg_T, centre, diameter, keep_all):
-    """The planar stage of Algorithm 1 for one model in one resting pose on one segment: (starts,
-    their converged states (x, y, z, theta) in T, X_RO, likelihoods), or why the segment cannot be
-    the model resting so."""
+def _rest_check(seg, surf, view, p, seg_T, diameter) -> str | None:
+    """Why a segment cannot be the model in one resting pose (its size, or too few points for it
+    at its distance), or None."""
     why = segment_size_check(seg_T, diameter, surf, p.size_margin)
     if why is None:
         dist = float(np.linalg.norm(seg.centroid - view.X_RC[:3, 3]))
         need = p.min_point_fraction * expected_points(surf, dist, float(view.K[0, 0]))
         if len(seg.points) < need:
             why = f"{len(seg.points)} points, {surf.name} would give at least {need:.0f} here"
-    if why:
-        return why
-    pts_T = subsample(seg_T, p.icp.max_points)
-    pts_T_full = subsample(seg_T, p.icp.max_points_full)
-    starts = in_plane_starts(np.array([centre[0], centre[1], -surf.z_min]), step_deg, surf.z_order)
-    s, score = table_icp(
-        pts_T,
-        surf,
-        starts,
+    return why
+
+
+def _planar(surfs, ps, view, step_deg, p, seg_T, centre, keep_all):
+    """The planar stage of Algorithm 1 on one segment for one model in several resting poses
+    (``surfs``: views of one grid, see ``ModelSurface.rotated``), all run in one batch: per pose
+    (starts, their converged states (x, y, z, theta) in T, X_RO of the pose's frame, likelihoods)."""
+    starts = [
+        in_plane_starts(np.array([centre[0], centre[1], -v.z_min]), step_deg, v.z_order)
+        for v in surfs
+    ]
+    group = np.concatenate([np.full(len(st), g) for g, st in enumerate(starts)])
+    base = surfs[0] if surfs[0].grid_R is None else surfs[0].grid_source
+    s, _, group = table_icp(
+        subsample(seg_T, p.icp.max_points),
+        base,
+        np.concatenate(starts),
         p.icp.planar_schedule,
         cauchy=p.icp.cauchy,
         prune_after=None if keep_all else p.icp.prune_after,
         keep=p.icp.keep,
         coarse_stride=p.icp.coarse_stride,
+        views=surfs,
+        group=group,
     )
     X_RO = np.stack([ps.X_RT @ planar_pose(si) for si in s])
-    l, _, _ = likelihood(transform_points(ps.X_RT, pts_T_full), surf, X_RO, view, p.likelihood)
-    return starts, s, X_RO, l
+    # One likelihood for all: a pose's X_RO of its view is X_RO @ se3(grid_R) of the grid's source.
+    to_base = np.stack([se3(np.eye(3) if v.grid_R is None else v.grid_R) for v in surfs])
+    pts_R = transform_points(ps.X_RT, subsample(seg_T, p.icp.max_points_full))
+    l, _, _ = likelihood(pts_R, base, X_RO @ to_base[group], view, p.likelihood)
+    return [(starts[g], s[group == g], X_RO[group == g], l[group == g]) for g in range(len(surfs))]
 
 
 def _polish(seg, surf, ps, view, p, seg_T, states):
@@ -272,26 +284,31 @@ def localize_segment(
     reasons = []
     for mi, model_surf in enumerate(surfaces):
         rests = model_surf.rest_rotations if p.all_rests else model_surf.rest_rotations[:1]
-        planar = []  # (rest index, its surface, converged states, their likelihoods)
-        for k, R_rest in enumerate(rests):
+        fits = {}  # resting poses the segment may be, by the grid their views share
+        for k in range(len(rests)):
             if k > 0:  # rule the segment out before preparing the pose, when its size already does
                 h, r = model_surf.rest_size(k)
                 if float(seg_T[:, 2].max()) > h + p.size_margin or diameter > 2 * r + p.size_margin:
                     reasons.append(f"too large for {model_surf.name} resting on face {k}")
                     continue
             surf = model_surf.rested(k)
-            found = _planar_rest(
-                seg, surf, ps, view, step_deg, p, seg_T, centre, diameter, keep is not None
+            why = _rest_check(seg, surf, view, p, seg_T, diameter)
+            if why:
+                reasons.append(why)
+            else:
+                fits.setdefault(id(surf.grid_idx), []).append((k, surf))
+        planar = []  # (rest index, its surface, converged states, their likelihoods)
+        for pairs in fits.values():
+            found = _planar(
+                [v for _, v in pairs], ps, view, step_deg, p, seg_T, centre, keep is not None
             )
-            if isinstance(found, str):
-                reasons.append(found)
-                continue
-            starts, s, X_RO, l = found
-            if keep is not None:  # every start converged (no pruning when hypotheses are kept)
-                keep.append(
-                    Hypotheses(seg_index, mi, starts[:, 3].copy(), X_RO @ se3(R_rest), l, k)
-                )
-            planar.append((k, surf, s, l))
+            for (k, surf), (starts, s, X_RO, l) in zip(pairs, found):
+                if keep is not None:  # every start converged (no pruning when hypotheses are kept)
+                    keep.append(
+                        Hypotheses(seg_index, mi, starts[:, 3].copy(), X_RO @ se3(rests[k]), l, k)
+                    )
+                planar.append((k, surf, s, l))
+        planar.sort(key=lambda e: e[0])
         if not planar:
             continue
         best_planar = max(float(l.max()) for _, _, _, l in planar)
