@@ -56,8 +56,14 @@ class ModelSurface:
         mesh's vertices: a cheap bound to rule a segment out before the pose is prepared."""
         if self.mesh is None:
             return self.height, self.radius_xy
-        v = self.mesh[0] @ self.rest_rotations[k].T
-        return float(np.ptp(v[:, 2])), float(np.hypot(v[:, 0], v[:, 1]).max())
+        hit = self._rest_sizes.get(k)
+        if hit is None:
+            v = self.mesh[0] @ self.rest_rotations[k].T
+            hit = self._rest_sizes[k] = (
+                float(np.ptp(v[:, 2])),
+                float(np.hypot(v[:, 0], v[:, 1]).max()),
+            )
+        return hit
 
     def rested(self, k: int) -> ModelSurface:
         """This model prepared in its k-th resting pose (frame O_k = R_k O, z up), built once.
@@ -66,11 +72,12 @@ class ModelSurface:
         Every further pose is a rotated view of one preparation shared by all of them
         (``all_round``: the surface seen from any direction, one grid in O), so a pose costs no
         ray casting and no grid of its own."""
-        R = self.rest_rotations[k]
-        if np.allclose(R, np.eye(3)):
-            return self
         hit = self._rested.get(k)
         if hit is None:
+            R = self.rest_rotations[k]
+            if np.allclose(R, np.eye(3)):
+                self._rested[k] = self
+                return self
             hit = self.all_round.rotated(R)
             self._rested[k] = hit
         return hit
@@ -129,16 +136,16 @@ class ModelSurface:
             return _sampled_area(self.points[~_resting_face(self.points, self.normals)])
         return _sampled_area(self.points)
 
-    @property
+    @cached_property
     def z_min(self) -> float:
         """Lowest model point in O (the face the object stands on), metres."""
         return float(self.points[:, 2].min())
 
-    @property
+    @cached_property
     def height(self) -> float:
         return float(np.ptp(self.points[:, 2]))
 
-    @property
+    @cached_property
     def radius_xy(self) -> float:
         """Largest distance of a model point from O's z axis, metres."""
         return float(np.hypot(self.points[:, 0], self.points[:, 1]).max())
@@ -182,6 +189,7 @@ class ModelSurface:
         self._istrides = (int(shape[1]) * int(shape[2]), int(shape[2]))
         self._planes = None
         self._rested: dict[int, ModelSurface] = {}
+        self._rest_sizes: dict[int, tuple[float, float]] = {}
         self.grid_R: np.ndarray | None = None  # set by ``rotated``: q_grid = q @ grid_R ...
         self.grid_source: ModelSurface | None = None  # ... the surface whose frame that is
 

@@ -15,8 +15,8 @@ import time
 import warnings
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
 
 from ..errors import InputError
 from ..geometry import invert, se3, transform_points
@@ -157,9 +157,13 @@ def footprint(seg_T: np.ndarray) -> tuple[np.ndarray, float]:
     table, and the hull's diameter (metres). Unlike the point centroid, the hull's centre is not
     pulled towards the faces the camera happens to see."""
     xy = seg_T[:, :2]
-    try:
-        hull = xy[ConvexHull(xy).vertices]
-    except QhullError:
+    if len(xy) < 3:
+        return xy.mean(axis=0), float(np.ptp(xy, axis=0).max())
+    # OpenCV's 2-D hull (indices, so the vertices keep their float64 values): many times faster
+    # than Qhull on tens of thousands of points
+    idx = cv2.convexHull(xy.astype(np.float32), returnPoints=False)
+    hull = xy[np.asarray(idx).ravel()]
+    if len(hull) < 3:
         return xy.mean(axis=0), float(np.ptp(xy, axis=0).max())
     a, b = hull, np.roll(hull, -1, axis=0)
     cross = a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1]
