@@ -115,18 +115,24 @@ class Model:
     def resting_rotations(self) -> list[np.ndarray]:
         """``rests``, computed from the convex hull when not given (see ``stable_rests``)."""
         if self.rests is None:
-            self.rests = stable_rests(self.vertices, self.rest_centre(), self.symmetries)
+            from scipy.spatial import ConvexHull
+
+            hull = ConvexHull(self.vertices)  # one hull for both
+            self.rests = stable_rests(
+                self.vertices, self.rest_centre(hull), self.symmetries, hull=hull
+            )
         return self.rests
 
-    def rest_centre(self) -> np.ndarray:
+    def rest_centre(self, hull=None) -> np.ndarray:
         """The centre of mass the resting poses are judged by (3,), metres: the solid's when the mesh
         is closed and outward (its volume positive and at most its hull's), else that of the convex
-        hull (an open scan's signed volume means nothing)."""
+        hull (an open scan's signed volume means nothing). ``hull``: the vertices' ``ConvexHull``,
+        when already computed."""
         from scipy.spatial import ConvexHull
 
         tri = self.vertices[self.triangles]
         vol = np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6.0
-        hull = ConvexHull(self.vertices)
+        hull = hull if hull is not None else ConvexHull(self.vertices)
         if 0.2 * hull.volume < vol <= 1.001 * hull.volume:
             return self.centre_of_mass()
         h = hull.points[hull.simplices]
@@ -205,15 +211,18 @@ def stable_rests(
     symmetries=(),
     max_rests: int = MAX_RESTS,
     min_area_share: float = MIN_REST_AREA_SHARE,
+    hull=None,
 ) -> list[np.ndarray]:
     """Rotations R (3x3, O to a frame whose z is up) of the poses a rigid object rests in on a plane:
     the faces of its convex hull (``scipy.spatial.ConvexHull``, coplanar facets merged) whose centre
     of mass ``com`` projects inside the face, the face then down. The identity (the file's z up) comes
     first whether or not it is one of them; then the others by face area, largest first, at most
-    ``max_rests`` in all, without poses that a symmetry maps onto one already kept."""
+    ``max_rests`` in all, without poses that a symmetry maps onto one already kept. ``hull``: the
+    vertices' ``ConvexHull``, when already computed."""
     from scipy.spatial import ConvexHull
 
-    hull = ConvexHull(np.asarray(vertices, dtype=float))
+    if hull is None:
+        hull = ConvexHull(np.asarray(vertices, dtype=float))
     normals, offsets = hull.equations[:, :3], hull.equations[:, 3]
     tri = hull.points[hull.simplices]
     areas = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)

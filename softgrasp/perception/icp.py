@@ -209,13 +209,18 @@ class ModelSurface:
                 )
             per_sample = np.column_stack([nrm, (nrm * pts).sum(axis=1)])
             planes = np.empty((self.grid_idx.size, 5), dtype=np.float32)
-            planes[:, :4] = per_sample[self.grid_idx]
-            # Cell centre to nearest sample, axis by axis (broadcast, no (cells, 3) index array).
-            m = pts[self.grid_idx].reshape(nx, ny, nz, 3)
+            planes[:, :4] = np.take(per_sample, self.grid_idx, axis=0)
+            # Cell centre to nearest sample, axis by axis (broadcast, no (cells, 3) index array),
+            # each coordinate of the samples gathered on its own (contiguous, not a strided view).
             lo, r = np.asarray(self.grid_lo, dtype=np.float32), np.float32(self.grid_res)
-            d2 = (lo[0] + r * np.arange(nx, dtype=np.float32)[:, None, None] - m[..., 0]) ** 2
-            d2 += (lo[1] + r * np.arange(ny, dtype=np.float32)[None, :, None] - m[..., 1]) ** 2
-            d2 += (lo[2] + r * np.arange(nz, dtype=np.float32)[None, None, :] - m[..., 2]) ** 2
+            shape, d2 = (nx, ny, nz), None
+            for k in range(3):
+                axis = [None, None, None]
+                axis[k] = slice(None)
+                c = lo[k] + r * np.arange(shape[k], dtype=np.float32)[tuple(axis)]
+                e = c - np.take(np.ascontiguousarray(pts[:, k]), self.grid_idx).reshape(shape)
+                e *= e
+                d2 = e if d2 is None else d2.__iadd__(e)
             planes[:, 4] = np.sqrt(d2).ravel()
             self._planes = planes
         return self._planes
