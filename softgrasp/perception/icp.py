@@ -165,28 +165,26 @@ class ModelSurface:
     def grid_cell(self, q_G: np.ndarray) -> np.ndarray:
         """Flat grid cell (...,) of points (..., 3) in the grid's frame (O, or for a rotated view
         its source's frame: q_G = q_O @ grid_R), clipped to the grid."""
-        return self.grid_cell_xyz(q_G[..., 0], q_G[..., 1], q_G[..., 2])
+        return self.grid_cell_axes(np.moveaxis(q_G, -1, 0))
 
-    def grid_cell_xyz(self, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
-        """``grid_cell`` of the points given axis by axis (three arrays of one shape)."""
-        inv = 1.0 / self.grid_res
-        flat = None
-        for k, v in enumerate((x, y, z)):
-            g = v * inv
-            g += self._offset[k]
-            np.maximum(g, 0.0, out=g)
-            np.minimum(g, self._hi[k], out=g)
-            np.floor(g, out=g)  # g >= 0 after the clip: the floor is the truncation
-            if k < 2:
-                g *= self._istrides[k]
-            flat = g if flat is None else flat + g  # whole numbers, exact in float64
-        return flat.astype(np.int64)
+    def grid_cell_axes(self, q3: np.ndarray) -> np.ndarray:
+        """``grid_cell`` of points given coordinates first: q3 (3, ...) -> (...,). (numpy is slow
+        at broadcasting over a last axis of length 3, fast over a first.)"""
+        col = (3,) + (1,) * (q3.ndim - 1)
+        g = q3 * (1.0 / self.grid_res)
+        g += self._offset.reshape(col)
+        np.maximum(g, 0.0, out=g)
+        np.minimum(g, self._hi.reshape(col), out=g)
+        np.floor(g, out=g)  # g >= 0 after the clip: the floor is the truncation
+        g *= self._fstrides.reshape(col)
+        return g.sum(axis=0).astype(np.int64)  # whole numbers: exact in float64
 
     def __post_init__(self):
         shape = np.asarray(self.grid_shape, dtype=np.int32)
         self._offset = 0.5 - np.asarray(self.grid_lo) / self.grid_res
         self._hi = (shape - 1).astype(float)
         self._istrides = (int(shape[1]) * int(shape[2]), int(shape[2]))
+        self._fstrides = np.array([*self._istrides, 1], dtype=float)
         self._planes = None
         self._rested: dict[int, ModelSurface] = {}
         self._rest_sizes: dict[int, tuple[float, float]] = {}
@@ -732,11 +730,12 @@ def table_icp(
     group).
     """
     s = np.array(states, dtype=float, copy=True)
-    fine = np.asarray(points_T, dtype=float).T.copy()  # (3, N): axis by axis, since numpy is slow
-    # at broadcasting over a last axis of length 3
+    fine = np.asarray(points_T, dtype=float).T.copy()  # (3, N): coordinates first, since numpy
+    # is slow at broadcasting over a last axis of length 3
     coarse = prune_after is not None and coarse_stride > 1 and len(s) > keep
-    Px, Py, Pz = fine[:, ::coarse_stride] if coarse else fine
+    P = fine[:, ::coarse_stride] if coarse else fine
     fix = np.diag([0.0, 0.0, 0.0 if free_z else 1e9, 0.0])
+    damp = np.diag([1.0, 1.0, 1.0, 1e-3])
     planes, grid_R = surface.planes, surface.grid_R
     if views is not None:
         if exact_last:
@@ -759,42 +758,36 @@ def table_icp(
                 )
                 group, grid_R = group[sel], grid_R[sel]
             s, score = s[sel], score[sel]
-            Px, Py, Pz = fine
+            P = fine
         c, sn = np.cos(s[:, 3]), np.sin(s[:, 3])
         R = np.zeros((len(s), 3, 3))
         R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -sn, sn, c, 1.0
-        ax, ay, az = Px - s[:, 0:1], Py - s[:, 1:2], Pz - s[:, 2:3]  # (K, N) lever arms in T
+        a = P[None] - s[:, :3, None]  # (K, 3, N) lever arms in T
         exact = it >= len(schedule) - exact_last
         if not exact and grid_R is not None:
             R = R @ grid_R  # T to the grid's frame G (a rotated view's source); n . q - offset is
             # the same in any frame
-        # q = a @ R: the points in O (exact matches) or in G (the grid's tangent planes)
-        qx, qy, qz = (
-            ax * R[:, 0, j, None] + ay * R[:, 1, j, None] + az * R[:, 2, j, None] for j in range(3)
-        )
+        q = R.transpose(0, 2, 1) @ a  # (K, 3, N): the points in O (exact matches) or in G (grid)
         if exact:  # exact nearest samples (KD-tree)
-            q = np.stack([qx, qy, qz], -1)
-            dist, idx = surface.tree.query(q.reshape(-1, 3))
-            n = surface.normals[idx].reshape(q.shape)
-            r = ((q - surface.points[idx].reshape(q.shape)) * n).sum(-1)
-            near = dist.reshape(q.shape[:2]) < d_max
-            nx, ny, nz = n[..., 0], n[..., 1], n[..., 2]
+            dist, idx = surface.tree.query(q.transpose(0, 2, 1).reshape(-1, 3))
+            shape = (len(s), q.shape[2])
+            n = surface.normals[idx].reshape(*shape, 3).transpose(0, 2, 1)
+            r = ((q - surface.points[idx].reshape(*shape, 3).transpose(0, 2, 1)) * n).sum(1)
+            near = dist.reshape(shape) < d_max
         else:
-            pl = np.take(planes, surface.grid_cell_xyz(qx, qy, qz), axis=0)  # (K, N, 5)
-            nx, ny, nz = pl[..., 0], pl[..., 1], pl[..., 2]  # normal, offset, distance
-            r = qx * nx + qy * ny + qz * nz - pl[..., 3]  # point-to-plane residuals
+            pl = np.take(planes, surface.grid_cell_axes(np.moveaxis(q, 1, 0)), axis=0)
+            n = pl[..., :3].transpose(0, 2, 1)  # (K, 3, N) normals; offsets, distances (K, N)
+            r = (q * n).sum(1) - pl[..., 3]  # point-to-plane residuals
             near = pl[..., 4] < d_max
         w = near / (1.0 + (r / cauchy) ** 2)
-        # n_T = n @ R^T, and the Jacobian (K, 4, N): the normal in T, and the lever arm's moment
-        nt = [
-            nx * R[:, i, 0, None] + ny * R[:, i, 1, None] + nz * R[:, i, 2, None] for i in range(3)
-        ]
-        J = np.stack([nt[0], nt[1], nt[2], ax * nt[1] - ay * nt[0]], axis=1)
+        # The Jacobian (K, 4, N): the normal in T (n @ R^T), and the lever arm's moment about z.
+        nt = R @ n
+        J = np.concatenate([nt, (a[:, 0] * nt[:, 1] - a[:, 1] * nt[:, 0])[:, None]], axis=1)
         Jw = J * w[:, None, :]
         A = Jw @ J.transpose(0, 2, 1)
         b = (Jw @ r[..., None])[..., 0]
         wsum = w.sum(axis=1)
-        A += (1e-6 * (wsum + 1))[:, None, None] * np.diag([1.0, 1.0, 1.0, 1e-3]) + fix
+        A += (1e-6 * (wsum + 1))[:, None, None] * damp + fix
         s += np.linalg.solve(A, b[..., None])[..., 0]
         score = wsum
     return (s, score) if views is None else (s, score, group)
