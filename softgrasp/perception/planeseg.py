@@ -213,34 +213,50 @@ def cluster_organized(
         img[pixels] = points[:, k]
     x, y, z = x.reshape(H, W), y.reshape(H, W), z.reshape(H, W)
     eps2 = np.asarray(eps * eps, dtype=points.dtype)
-    rows, cols = [], []
-    offsets = _forward_offsets(radius_px)
-    for dv, du in offsets:
+
+    def joined(dv, du, a_sel=None, b_sel=None):
+        """(index a, index b) of the point pairs (dv, du) pixels apart within eps: all of them,
+        or those of the boolean masks (over the shifted views) a_sel / b_sel."""
         a_u, b_u = slice(max(0, -du), W - max(0, du)), slice(max(0, du), W - max(0, -du))
         a_v, b_v = slice(0, H - dv), slice(dv, H)
-        d = x[a_v, a_u] - x[b_v, b_u]
-        d2 = d * d
-        d = y[a_v, a_u] - y[b_v, b_u]
-        d *= d
-        d2 += d
-        d = z[a_v, a_u] - z[b_v, b_u]
-        d *= d
-        d2 += d
-        near = d2 < eps2
-        rows.append(index[a_v, a_u][near])
-        cols.append(index[b_v, b_u][near])
+        ia, ib = index[a_v, a_u], index[b_v, b_u]
+        if a_sel is None:
+            d2 = None
+            for img in (x, y, z):
+                d = img[a_v, a_u] - img[b_v, b_u]
+                d *= d
+                d2 = d if d2 is None else d2.__iadd__(d)
+            near = d2 < eps2  # NaN (no point at either end) compares False
+            return ia[near], ib[near]
+        ia, ib = ia[a_sel], ib[a_sel]
+        ok = (ia >= 0) & (ib >= 0)
+        ia, ib = ia[ok], ib[ok]
+        near = ((points[ia] - points[ib]) ** 2).sum(axis=1) < eps2
+        return ia[near], ib[near]
+
     # Components in two rounds, the same partition as of the whole graph at once: first over the
-    # edges to the right and down neighbours (most of the joins), then over the labels those give,
-    # joined by the other offsets' edges between different labels (few).
-    first = [k for k, (dv, du) in enumerate(offsets) if dv + abs(du) == 1]
-    rest = [k for k in range(len(rows)) if k not in first]
+    # edges to the right and down neighbours (most of the joins); then the other offsets of the
+    # window join those labels, tested only where the two pixels' labels differ (few).
+    offsets = _forward_offsets(radius_px)
+    first = [joined(dv, du) for dv, du in offsets if dv + abs(du) == 1]
     lab = _components(
-        np.concatenate([rows[k] for k in first]), np.concatenate([cols[k] for k in first]), n
+        np.concatenate([a for a, _ in first]), np.concatenate([b for _, b in first]), n
     )
-    ra = lab[np.concatenate([rows[k] for k in rest])] if rest else np.zeros(0, dtype=lab.dtype)
-    ca = lab[np.concatenate([cols[k] for k in rest])] if rest else np.zeros(0, dtype=lab.dtype)
-    cross = ra != ca
-    lab = _components(ra[cross], ca[cross], int(lab.max()) + 1)[lab]
+    L = np.full(H * W, -1, dtype=np.int32)
+    L[pixels] = lab
+    L = L.reshape(H, W)
+    ra, ca = [], []
+    for dv, du in offsets:
+        if dv + abs(du) == 1:
+            continue
+        a_u, b_u = slice(max(0, -du), W - max(0, du)), slice(max(0, du), W - max(0, -du))
+        differ = L[0 : H - dv, a_u] != L[dv:H, b_u]
+        ia, ib = joined(dv, du, differ)
+        ra.append(lab[ia])
+        ca.append(lab[ib])
+    ra = np.concatenate(ra) if ra else np.zeros(0, dtype=lab.dtype)
+    ca = np.concatenate(ca) if ca else np.zeros(0, dtype=lab.dtype)
+    lab = _components(ra, ca, int(lab.max()) + 1)[lab]
     # Numbered by each component's first point, as one connected_components call numbers them.
     _, first_point = np.unique(lab, return_index=True)
     rank = np.empty(len(first_point), dtype=np.int32)
