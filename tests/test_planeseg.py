@@ -135,21 +135,25 @@ def test_a_larger_wall_behind_the_table_is_not_taken_for_it():
     assert np.degrees(np.arccos(ps_c.plane[:3] @ up_C)) < 0.5
 
 
-def test_inside_hull_edge_by_edge_matches_the_hull_equations():
-    """The edge-by-edge hull test keeps exactly the points every hull edge (grown by the margin)
-    has inside, as the full (points x edges) test does."""
+def test_inside_hull_matches_the_hull_equations():
+    """The raster-and-edges hull test keeps exactly the points every hull edge (grown by the
+    margin) has inside, as the full (points x edges) test does, also past the hull's box where a
+    grown sharp corner reaches."""
     from scipy.spatial import ConvexHull
 
     from softgrasp.perception.planeseg import _inside_hull
 
     rng = np.random.default_rng(3)
-    hull_xy = rng.normal(0, 0.2, (400, 2))
-    xy = rng.uniform(-0.8, 0.8, (20000, 2))
-    eq = ConvexHull(hull_xy).equations
-    for margin in (0.0, 0.02):
-        want = np.all(xy @ eq[:, :2].T + eq[:, 2] <= margin, axis=1)
-        got = _inside_hull(xy, hull_xy, margin)
-        assert 1000 < want.sum() < 19000 and np.array_equal(got, want)
+    sharp = np.array([[0.0, 0.0], [0.6, 0.05], [0.0, 0.1]])  # a sliver: its grown tip sticks out
+    for hull_xy in (rng.normal(0, 0.2, (400, 2)), sharp):
+        xy = rng.uniform(-0.8, 0.8, (20000, 2))
+        eq = ConvexHull(hull_xy).equations
+        for margin in (0.0, 0.02):
+            want = np.all(xy @ eq[:, :2].T + eq[:, 2] <= margin, axis=1)
+            got = _inside_hull(xy, hull_xy, margin)
+            assert 100 < want.sum() < 19000 and np.array_equal(got, want)
+    beyond = np.array([[0.6 + 0.1, 0.05]])  # past the box grown by 2 cm, inside the grown tip
+    assert _inside_hull(beyond, sharp, 0.02)[0] and not _inside_hull(beyond, sharp, 0.0)[0]
 
 
 def test_organized_clustering_matches_one_graph_of_every_window_pair():

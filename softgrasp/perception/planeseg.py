@@ -174,16 +174,39 @@ def table_frame(plane: np.ndarray, X_RC: np.ndarray) -> np.ndarray:
     return se3(np.column_stack([x, np.cross(n, x), n]), origin)
 
 
-def _inside_hull(xy: np.ndarray, hull_xy: np.ndarray, margin: float) -> np.ndarray:
-    """Mask (N,) of the points xy (N, 2) inside the convex hull of ``hull_xy`` grown by ``margin``:
-    edge by edge, each testing only the points no edge before has put outside."""
+def _inside_hull(xy: np.ndarray, hull_xy: np.ndarray, margin: float, cells: int = 64) -> np.ndarray:
+    """Mask (N,) of the points xy (N, 2) inside the convex hull of ``hull_xy`` grown by ``margin``.
+
+    A raster of ``cells`` x ``cells`` over the grown hull's box sorts most points at once: a cell
+    whose four corners are inside holds only inside points (the hull is convex), a cell whose
+    corners are all beyond one edge only outside ones; the other points (along the boundary, or
+    beyond the raster) are tested edge by edge, each edge only on those no edge before has put
+    outside."""
     hull = ConvexHull(hull_xy)
     eq = hull.equations  # a x + b y + c <= 0 inside
+    lo = hull_xy.min(axis=0) - margin
+    step = (hull_xy.max(axis=0) + margin - lo) / cells
     x, y = xy[:, 0], xy[:, 1]
-    todo = np.flatnonzero((x >= hull_xy[:, 0].min() - margin) & (x <= hull_xy[:, 0].max() + margin))
+    i = np.floor((x - lo[0]) / step[0])
+    j = np.floor((y - lo[1]) / step[1])
+    in_box = (i >= 0) & (i < cells) & (j >= 0) & (j < cells)
+    # Each edge's value a x + b y + c - margin at the raster's corners: (cells + 1, cells + 1, E).
+    cx = lo[0] + step[0] * np.arange(cells + 1)
+    cy = lo[1] + step[1] * np.arange(cells + 1)
+    val = cx[:, None, None] * eq[:, 0] + cy[None, :, None] * eq[:, 1] + (eq[:, 2] - margin)
+    corners = np.stack([val[:-1, :-1], val[1:, :-1], val[:-1, 1:], val[1:, 1:]])
+    tol = 1e-9  # the raster decides only with a margin over rounding
+    all_in = (corners.max(axis=0) < -tol).all(axis=-1)  # (cells, cells)
+    all_out = (corners.min(axis=0) > tol).any(axis=-1)
+    status = np.where(all_in, 1, np.where(all_out, 0, 2)).astype(np.int8)
+    cell = np.full(len(xy), 2, dtype=np.int8)  # 0 outside, 1 inside, 2 to test (also beyond
+    # the raster: a grown hull's corners reach past its box)
+    k = np.flatnonzero(in_box)
+    cell[k] = status[i[k].astype(np.int64), j[k].astype(np.int64)]
+    out = cell == 1
+    todo = np.flatnonzero(cell == 2)
     for a, b, c in eq:
         todo = todo[x[todo] * a + y[todo] * b + c <= margin]
-    out = np.zeros(len(xy), dtype=bool)
     out[todo] = True
     return out
 
