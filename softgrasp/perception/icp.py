@@ -5,9 +5,10 @@ T the table (z along the plane normal). Poses are 4x4, lengths metres, angles ra
 
 Correspondences go from the observed points to the model surface, looked up in a distance grid
 precomputed once per model in O, so the cost per ICP iteration is a few vectorized array operations
-for all starts at once. Only the part of the model that can be seen from above the table (the
-"outer" surface, found by ray casting from the upper hemisphere) is used: the open cavity under a
-brick and the tubes inside it never pull the pose.
+for all starts at once. Only the part of the model that can be seen from outside is used (the
+"outer" surface, found by ray casting): for a model with one resting pose (the blocks) from the
+upper hemisphere, so the open cavity under a brick and the tubes inside it never pull the pose; for
+a mesh with several, from the whole sphere, one preparation every pose is a rotated view of.
 """
 
 from __future__ import annotations
@@ -372,11 +373,13 @@ _CACHE: dict[int, tuple[object, ModelSurface]] = {}
 #: 1.8 mm, same pose to 0.01 mm on the real frames), while the bricks (at most 716k cells at
 #: 1 mm) keep their 1 mm grid.
 MAX_GRID_CELLS = 800_000
-#: The grid the further resting poses of a mesh share (``ModelSurface.all_round``) is coarser: the
-#: polish's last iterations match exact nearest samples anyway.
+#: The grid the resting poses of a mesh share (``all_round_surface``) is coarser: the polish's last
+#: iterations match exact nearest samples anyway. (At 100k cells the real set's likelihoods drop by
+#: 0.01-0.06 and the threshold it chooses moves from 0.53 to 0.51; at 400k they move by -0.01 to
+#: +0.05, and it to 0.50.)
 REST_GRID_CELLS = 200_000
-#: The further resting poses share one surface seen from the whole sphere
-#: (``ModelSurface.all_round``): its samples (more than ``prepare``'s 3000, as it covers the faces
+#: The resting poses of a mesh share one surface seen from the whole sphere
+#: (``all_round_surface``): its samples (more than ``prepare``'s 3000, as it covers the faces
 #: seen from below too, drawn from twice as many candidates), the elevations (deg) and azimuths of
 #: its viewing directions (30 deg apart: each costs a ray per unseen sample, and the inside of a
 #: mug never settles), and how far above the lowest sample (metres) a downward sample lies on the
