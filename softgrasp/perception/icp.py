@@ -300,8 +300,11 @@ def outer_surface(
         if len(i) == 0:
             continue
         i = todo[i]
-        rays = np.hstack([pts[i] + far * dirs[j], -dirs[j]])
-        t_hit = scene.cast_rays(o3d.core.Tensor(rays.astype(np.float32)))["t_hit"].numpy()
+        rays = np.empty((len(i), 6), dtype=np.float32)  # written in place, no stacked copy
+        d = dirs[j]
+        rays[:, :3] = pts[i] + far * d
+        rays[:, 3:] = -d
+        t_hit = scene.cast_rays(o3d.core.Tensor(rays))["t_hit"].numpy()
         seen[i[np.abs(t_hit - far) < 2e-4]] = True
     return pts[seen], nrm[seen]
 
