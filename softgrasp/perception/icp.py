@@ -670,6 +670,7 @@ class IcpParams:
     keep: int = 3  # ... to this many distinct best starts
     max_points: int = 150  # segment points used by the batched planar stage
     max_points_full: int = 2000  # and by the polish
+    max_points_rank: int = 500  # and by the likelihood that ranks the planar hypotheses
 
 
 def _weights(q_O, surface, d_max, cauchy):

@@ -234,7 +234,7 @@ def _planar(surfs, ps, view, step_deg, p, seg_T, centre, keep_all):
     X_RO = np.stack([ps.X_RT @ planar_pose(si) for si in s])
     # One likelihood for all: a pose's X_RO of its view is X_RO @ se3(grid_R) of the grid's source.
     to_base = np.stack([se3(np.eye(3) if v.grid_R is None else v.grid_R) for v in surfs])
-    pts_R = transform_points(ps.X_RT, subsample(seg_T, p.icp.max_points_full))
+    pts_R = transform_points(ps.X_RT, subsample(seg_T, p.icp.max_points_rank))
     l, _, _ = likelihood(pts_R, base, X_RO @ to_base[group], view, p.likelihood)
     return [(starts[g], s[group == g], X_RO[group == g], l[group == g]) for g in range(len(surfs))]
 
