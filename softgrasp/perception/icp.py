@@ -5,9 +5,10 @@ T the table (z along the plane normal). Poses are 4x4, lengths metres, angles ra
 
 Correspondences go from the observed points to the model surface, looked up in a distance grid
 precomputed once per model in O, so the cost per ICP iteration is a few vectorized array operations
-for all starts at once. Only the part of the model that can be seen from above the table (the
-"outer" surface, found by ray casting from the upper hemisphere) is used: the open cavity under a
-brick and the tubes inside it never pull the pose.
+for all starts at once. Only the part of the model that can be seen from outside is used (the
+"outer" surface, found by ray casting): for a model with one resting pose (the blocks) from the
+upper hemisphere, so the open cavity under a brick and the tubes inside it never pull the pose; for
+a mesh with several, from the whole sphere, one preparation every pose is a rotated view of.
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ class ModelSurface:
     grid_idx: np.ndarray  # flat int32 nearest-sample index per cell
     mesh: tuple[np.ndarray, np.ndarray] | None = None
     rests: list[np.ndarray] | None = None  # resting rotations R (O to z-up), see Model.rests
+    sphere: bool = False  # samples seen from the whole sphere (``all_round``), not only from above
 
     @property
     def rest_rotations(self) -> list[np.ndarray]:
@@ -55,8 +57,14 @@ class ModelSurface:
         mesh's vertices: a cheap bound to rule a segment out before the pose is prepared."""
         if self.mesh is None:
             return self.height, self.radius_xy
-        v = self.mesh[0] @ self.rest_rotations[k].T
-        return float(np.ptp(v[:, 2])), float(np.hypot(v[:, 0], v[:, 1]).max())
+        hit = self._rest_sizes.get(k)
+        if hit is None:
+            v = self.mesh[0] @ self.rest_rotations[k].T
+            hit = self._rest_sizes[k] = (
+                float(np.ptp(v[:, 2])),
+                float(np.hypot(v[:, 0], v[:, 1]).max()),
+            )
+        return hit
 
     def rested(self, k: int) -> ModelSurface:
         """This model prepared in its k-th resting pose (frame O_k = R_k O, z up), built once.
@@ -65,11 +73,12 @@ class ModelSurface:
         Every further pose is a rotated view of one preparation shared by all of them
         (``all_round``: the surface seen from any direction, one grid in O), so a pose costs no
         ray casting and no grid of its own."""
-        R = self.rest_rotations[k]
-        if np.allclose(R, np.eye(3)):
-            return self
         hit = self._rested.get(k)
         if hit is None:
+            R = self.rest_rotations[k]
+            if np.allclose(R, np.eye(3)):
+                self._rested[k] = self
+                return self
             hit = self.all_round.rotated(R)
             self._rested[k] = hit
         return hit
@@ -77,25 +86,17 @@ class ModelSurface:
     @cached_property
     def all_round(self) -> ModelSurface:
         """The mesh's surface seen from any direction of the sphere (samples, normals and a grid in
-        O, at most ``REST_GRID_CELLS`` cells), the common source of the further resting poses."""
-        v, tri = self.mesh
-        pts, nrm = outer_surface(
-            v, tri, 2 * ALL_ROUND_POINTS, 0, ALL_ROUND_AZIMUTHS, ALL_ROUND_ELEVATIONS
-        )
-        if len(pts) > ALL_ROUND_POINTS:
-            keep = np.sort(
-                np.random.default_rng(0).choice(len(pts), ALL_ROUND_POINTS, replace=False)
-            )
-            pts, nrm = pts[keep], nrm[keep]
-        return surface_from_points(
-            self.name, pts, nrm, self.symmetries, mesh=self.mesh, max_cells=REST_GRID_CELLS
-        )
+        O, at most ``REST_GRID_CELLS`` cells), the common source of the further resting poses;
+        this surface itself when it already is one (``sphere``)."""
+        if self.sphere:
+            return self
+        return all_round_surface(self.name, self.mesh, self.symmetries)
 
     def rotated(self, R: np.ndarray) -> ModelSurface:
         """This surface turned by R (3x3, O to O' = R O) into a resting pose: samples and normals in
-        O', its symmetries conjugated; the grid stays this one's, looked up through R. The samples
-        of the face it rests on stay (no camera above the table faces them, and the planar search
-        keeps the height), but leave its ``area``."""
+        O', its symmetries conjugated; the grid and its tangent planes stay this one's, looked up
+        through R (``grid_R``). The samples of the face it rests on stay (no camera above the table
+        faces them, and the planar search keeps the height), but leave its ``area``."""
         p, n = self.points @ R.T, self.normals @ R.T
         S4 = se3(R)
         syms = [S4 @ S @ invert(S4) for S in self.symmetries]
@@ -111,15 +112,16 @@ class ModelSurface:
             self.grid_idx,
             (self.mesh[0] @ R.T, self.mesh[1]) if self.mesh is not None else None,
             [np.eye(3)],
+            sphere=self.sphere,
         )
-        # The tangent planes are this surface's turned by R (offsets and distances do not change).
-        planes = self.planes.copy()
-        planes[:, :3] = planes[:, :3] @ R.T.astype(np.float32)
-        out._planes = planes
-        # The face it rests on (lowest 1 mm, facing down) is hidden by the table: not in its area.
-        hidden = (p[:, 2] < p[:, 2].min() + REST_FACE_TOL) & (n[:, 2] < -0.9)
-        out.area = _sampled_area(p[~hidden])
-        out.grid_R = np.asarray(R, dtype=float)
+        out._planes = self.planes  # in the grid's frame, shared
+        out.grid_source = self if self.grid_R is None else self.grid_source
+        # q_grid = q_O' @ grid_R: q_O = q_O' @ R, then through this surface's own grid rotation.
+        out.grid_R = np.asarray(R, dtype=float) @ (
+            self.grid_R if self.grid_R is not None else np.eye(3)
+        )
+        if not self.sphere:  # the face it rests on (facing down) is hidden by the table
+            out.area = _sampled_area(p[~_resting_face(p, n)])
         return out
 
     @cached_property
@@ -129,19 +131,22 @@ class ModelSurface:
 
     @cached_property
     def area(self) -> float:
-        """Area of the sampled surface (m^2), from the 3 mm voxels the samples occupy."""
+        """Area of the sampled surface (m^2), from the 3 mm voxels the samples occupy; of a surface
+        seen from the whole sphere (``sphere``), without the face it rests on (hidden by the table)."""
+        if self.sphere:
+            return _sampled_area(self.points[~_resting_face(self.points, self.normals)])
         return _sampled_area(self.points)
 
-    @property
+    @cached_property
     def z_min(self) -> float:
         """Lowest model point in O (the face the object stands on), metres."""
         return float(self.points[:, 2].min())
 
-    @property
+    @cached_property
     def height(self) -> float:
         return float(np.ptp(self.points[:, 2]))
 
-    @property
+    @cached_property
     def radius_xy(self) -> float:
         """Largest distance of a model point from O's z axis, metres."""
         return float(np.hypot(self.points[:, 0], self.points[:, 1]).max())
@@ -150,55 +155,95 @@ class ModelSurface:
         """Nearest-sample index (...,) for object-frame points (..., 3). Points outside the grid get
         the sample nearest to the closest border cell, which is at least ``grid margin`` away, so a
         correspondence distance test below the margin rejects them."""
-        return self.grid_idx[self.cell(q_O)]
+        return np.take(self.grid_idx, self.cell(q_O))
 
     def cell(self, q_O: np.ndarray) -> np.ndarray:
         """Flat grid cell (...,) of object-frame points (..., 3), clipped to the grid."""
         if self.grid_R is not None:  # a rotated view (``rotated``): the grid is its source's
             q_O = q_O @ self.grid_R
-        g = q_O * (1.0 / self.grid_res)
-        g += self._offset
-        np.clip(g, 0.0, self._hi, out=g)
-        g = g.astype(np.int64)  # truncation is the floor: g >= 0 after the clip
-        return g[..., 0] * self._istrides[0] + g[..., 1] * self._istrides[1] + g[..., 2]
+        return self.grid_cell(q_O)
+
+    def grid_cell(self, q_G: np.ndarray) -> np.ndarray:
+        """Flat grid cell (...,) of points (..., 3) in the grid's frame (O, or for a rotated view
+        its source's frame: q_G = q_O @ grid_R), clipped to the grid."""
+        return self.grid_cell_axes(np.moveaxis(q_G, -1, 0))
+
+    def grid_cell_axes(self, q3: np.ndarray) -> np.ndarray:
+        """``grid_cell`` of points given coordinates first: q3 (3, ...) -> (...,). (numpy is slow
+        at broadcasting over a last axis of length 3, fast over a first.)"""
+        col = (3,) + (1,) * (q3.ndim - 1)
+        g = q3 * (1.0 / self.grid_res)
+        g += self._offset.reshape(col)
+        np.maximum(g, 0.0, out=g)
+        np.minimum(g, self._hi.reshape(col), out=g)
+        np.floor(g, out=g)  # g >= 0 after the clip: the floor is the truncation
+        g *= self._fstrides.reshape(col)
+        return g.sum(axis=0).astype(np.int64)  # whole numbers: exact in float64
 
     def __post_init__(self):
         shape = np.asarray(self.grid_shape, dtype=np.int32)
         self._offset = 0.5 - np.asarray(self.grid_lo) / self.grid_res
         self._hi = (shape - 1).astype(float)
         self._istrides = (int(shape[1]) * int(shape[2]), int(shape[2]))
+        self._fstrides = np.array([*self._istrides, 1], dtype=float)
         self._planes = None
         self._rested: dict[int, ModelSurface] = {}
-        self.grid_R: np.ndarray | None = None  # set by ``rotated``: q_grid = q @ grid_R
+        self._rest_sizes: dict[int, tuple[float, float]] = {}
+        self.grid_R: np.ndarray | None = None  # set by ``rotated``: q_grid = q @ grid_R ...
+        self.grid_source: ModelSurface | None = None  # ... the surface whose frame that is
 
     @property
     def planes(self) -> np.ndarray:
         """(cells, 5) float32 per grid cell: the nearest sample's normal n, its plane offset n . m,
-        and the distance from the cell's centre to the sample (the tangent planes ICP fits to)."""
+        and the distance from the cell's centre to the sample (the tangent planes ICP fits to), in
+        the grid's frame (a rotated view's are its source's: see ``tangent_planes``)."""
         if self._planes is None:
             nx, ny, nz = self.grid_shape
             pts = self.points.astype(np.float32)
             nrm = self.normals.astype(np.float32)
+            if self.grid_R is not None:  # the samples in the grid's frame
+                pts, nrm = (
+                    pts @ self.grid_R.astype(np.float32),
+                    nrm @ self.grid_R.astype(np.float32),
+                )
             per_sample = np.column_stack([nrm, (nrm * pts).sum(axis=1)])
             planes = np.empty((self.grid_idx.size, 5), dtype=np.float32)
-            planes[:, :4] = per_sample[self.grid_idx]
-            # Cell centre to nearest sample, axis by axis (broadcast, no (cells, 3) index array).
-            # The samples in the grid's frame (a rotated view's cells lie in its source frame).
-            in_grid = pts if self.grid_R is None else pts @ self.grid_R.astype(np.float32)
-            m = in_grid[self.grid_idx].reshape(nx, ny, nz, 3)
+            planes[:, :4] = np.take(per_sample, self.grid_idx, axis=0)
+            # Cell centre to nearest sample, axis by axis (broadcast, no (cells, 3) index array),
+            # each coordinate of the samples gathered on its own (contiguous, not a strided view).
             lo, r = np.asarray(self.grid_lo, dtype=np.float32), np.float32(self.grid_res)
-            d2 = (lo[0] + r * np.arange(nx, dtype=np.float32)[:, None, None] - m[..., 0]) ** 2
-            d2 += (lo[1] + r * np.arange(ny, dtype=np.float32)[None, :, None] - m[..., 1]) ** 2
-            d2 += (lo[2] + r * np.arange(nz, dtype=np.float32)[None, None, :] - m[..., 2]) ** 2
+            shape, d2 = (nx, ny, nz), None
+            for k in range(3):
+                axis = [None, None, None]
+                axis[k] = slice(None)
+                c = lo[k] + r * np.arange(shape[k], dtype=np.float32)[tuple(axis)]
+                e = c - np.take(np.ascontiguousarray(pts[:, k]), self.grid_idx).reshape(shape)
+                e *= e
+                d2 = e if d2 is None else d2.__iadd__(e)
             planes[:, 4] = np.sqrt(d2).ravel()
             self._planes = planes
         return self._planes
+
+    def tangent_planes(self, q_O: np.ndarray) -> np.ndarray:
+        """(..., 5) the tangent planes (``planes``) of the cells of object-frame points (..., 3),
+        their normals in O."""
+        pl = self.planes[self.cell(q_O)]
+        if self.grid_R is not None:
+            pl = pl.copy()
+            pl[..., :3] = pl[..., :3] @ self.grid_R.T.astype(np.float32)
+        return pl
 
     def warm(self) -> ModelSurface:
         """Build the lazily computed lookups (tangent planes, KD-tree) now, so that their cost is
         paid, and timed, in model preparation rather than inside the first ICP."""
         _ = self.planes, self.tree, self.area
         return self
+
+
+def _resting_face(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Mask (N,) of the samples (z up) on the face the surface rests on: within ``REST_FACE_TOL``
+    of the lowest sample and facing down."""
+    return (points[:, 2] < points[:, 2].min() + REST_FACE_TOL) & (normals[:, 2] < -0.9)
 
 
 def _sampled_area(points: np.ndarray, v: float = 0.003) -> float:
@@ -240,8 +285,10 @@ def outer_surface(
     # A ray from ``far`` out along a direction back to a sample sees it when it hits nothing
     # before. A sample seen once is settled, so each later ring of directions (one elevation, all
     # azimuths, cast at once) casts only for the rest: the same result as casting every pair, a
-    # fraction of the rays.
-    for el in np.radians(elevations_deg):
+    # fraction of the rays. The rings of one direction (straight up or down) go first: they settle
+    # a whole face for a ray per sample, where a ring of azimuths casts one per direction facing it.
+    order = sorted(elevations_deg, key=lambda e: (abs(abs(e) - 90) > 1e-6, abs(e)))
+    for el in np.radians(order):
         az = np.linspace(
             0, 2 * np.pi, n_azimuth if abs(el) < np.pi / 2 - 1e-6 else 1, endpoint=False
         )
@@ -253,8 +300,11 @@ def outer_surface(
         if len(i) == 0:
             continue
         i = todo[i]
-        rays = np.hstack([pts[i] + far * dirs[j], -dirs[j]])
-        t_hit = scene.cast_rays(o3d.core.Tensor(rays.astype(np.float32)))["t_hit"].numpy()
+        rays = np.empty((len(i), 6), dtype=np.float32)  # written in place, no stacked copy
+        d = dirs[j]
+        rays[:, :3] = pts[i] + far * d
+        rays[:, 3:] = -d
+        t_hit = scene.cast_rays(o3d.core.Tensor(rays))["t_hit"].numpy()
         seen[i[np.abs(t_hit - far) < 2e-4]] = True
     return pts[seen], nrm[seen]
 
@@ -326,11 +376,13 @@ _CACHE: dict[int, tuple[object, ModelSurface]] = {}
 #: 1.8 mm, same pose to 0.01 mm on the real frames), while the bricks (at most 716k cells at
 #: 1 mm) keep their 1 mm grid.
 MAX_GRID_CELLS = 800_000
-#: The grid the further resting poses of a mesh share (``ModelSurface.all_round``) is coarser: the
-#: polish's last iterations match exact nearest samples anyway.
+#: The grid the resting poses of a mesh share (``all_round_surface``) is coarser: the polish's last
+#: iterations match exact nearest samples anyway. (At 100k cells the real set's likelihoods drop by
+#: 0.01-0.06 and the threshold it chooses moves from 0.53 to 0.51; at 400k they move by -0.01 to
+#: +0.05, and it to 0.50.)
 REST_GRID_CELLS = 200_000
-#: The further resting poses share one surface seen from the whole sphere
-#: (``ModelSurface.all_round``): its samples (more than ``prepare``'s 3000, as it covers the faces
+#: The resting poses of a mesh share one surface seen from the whole sphere
+#: (``all_round_surface``): its samples (more than ``prepare``'s 3000, as it covers the faces
 #: seen from below too, drawn from twice as many candidates), the elevations (deg) and azimuths of
 #: its viewing directions (30 deg apart: each costs a ray per unseen sample, and the inside of a
 #: mug never settles), and how far above the lowest sample (metres) a downward sample lies on the
@@ -341,16 +393,43 @@ ALL_ROUND_AZIMUTHS = 12
 REST_FACE_TOL = 0.001
 
 
+def all_round_surface(name: str, mesh, symmetries) -> ModelSurface:
+    """The surface of a mesh (vertices, triangles) seen from any direction of the sphere
+    (``ALL_ROUND_*``), with a grid of at most ``REST_GRID_CELLS`` cells: one preparation that every
+    resting pose of the mesh is a rotated view of (``ModelSurface.rotated``)."""
+    v, tri = mesh
+    pts, nrm = outer_surface(
+        v, tri, 2 * ALL_ROUND_POINTS, 0, ALL_ROUND_AZIMUTHS, ALL_ROUND_ELEVATIONS
+    )
+    if len(pts) > ALL_ROUND_POINTS:
+        keep = np.sort(np.random.default_rng(0).choice(len(pts), ALL_ROUND_POINTS, replace=False))
+        pts, nrm = pts[keep], nrm[keep]
+    out = surface_from_points(name, pts, nrm, symmetries, mesh=mesh, max_cells=REST_GRID_CELLS)
+    out.sphere = True
+    return out
+
+
 def prepare(
     model, n_points: int = 3000, seed: int = 0, max_cells: int | None = None
 ) -> ModelSurface:
-    """The ``ModelSurface`` of a ``models.Model`` (outer surface, cached per model object), or the
-    argument itself when it already is one."""
+    """The ``ModelSurface`` of a ``models.Model`` (cached per model object), or the argument itself
+    when it already is one. A model with one resting pose (the blocks: studs up) gets the outer
+    surface seen from the upper hemisphere (``n_points`` samples, a grid of at most ``max_cells``);
+    a mesh with several gets the surface seen from the whole sphere (``all_round_surface``), which
+    its file's z up and every further pose share."""
     if isinstance(model, ModelSurface):
         return model.warm()
     hit = _CACHE.get(id(model))
     if hit is not None and hit[0] is model:
         return hit[1].warm()
+    rests = model.resting_rotations()
+    if len(rests) > 1:
+        surface = all_round_surface(
+            model.name, (model.vertices, model.triangles), list(model.symmetries)
+        )
+        surface.rests = rests
+        _CACHE[id(model)] = (model, surface)
+        return surface.warm()
     pts, nrm = outer_surface(model.vertices, model.triangles, 3 * n_points, seed)
     if len(pts) > n_points:
         keep = np.random.default_rng(seed).choice(len(pts), n_points, replace=False)
@@ -363,7 +442,7 @@ def prepare(
         mesh=(model.vertices, model.triangles),
         max_cells=max_cells,
     )
-    surface.rests = model.resting_rotations()
+    surface.rests = rests
     _CACHE[id(model)] = (model, surface)
     return surface.warm()
 
@@ -587,9 +666,11 @@ class IcpParams:
     full_schedule: tuple[float, ...] = (0.005, 0.004, 0.004, 0.003, 0.003, 0.003, 0.003, 0.003)
     cauchy: float = 0.003
     prune_after: int = 4  # planar iterations run on every start before pruning ...
+    coarse_stride: int = 2  # ... on every this-th of the segment points (coarse to fine) ...
     keep: int = 3  # ... to this many distinct best starts
     max_points: int = 150  # segment points used by the batched planar stage
     max_points_full: int = 2000  # and by the polish
+    max_points_rank: int = 500  # and by the likelihood that ranks the planar hypotheses
 
 
 def _weights(q_O, surface, d_max, cauchy):
@@ -639,50 +720,84 @@ def table_icp(
     prune_after: int | None = None,
     keep: int = 4,
     exact_last: int = 0,
-) -> tuple[np.ndarray, np.ndarray]:
+    coarse_stride: int = 1,
+    views: list[ModelSurface] | None = None,
+    group: np.ndarray | None = None,
+):
     """Batched point-to-plane ICP of an object standing on the table, on table-frame points (N, 3):
     (K, 4) states (x, y, z, theta) of X_TO = [Rz(theta), (x, y, z)] -> (K', 4) converged states and
     their inlier scores (sum of the ICP weights). z stays fixed unless ``free_z``. After
     ``prune_after`` iterations only the ``keep`` distinct best states go on (K' <= keep). The last
-    ``exact_last`` iterations match exact nearest samples (KD-tree) instead of the grid's.
+    ``exact_last`` iterations match exact nearest samples (KD-tree) instead of the grid's. The
+    iterations before the pruning use every ``coarse_stride``-th point only (coarse to fine).
+
+    With ``views`` (views of ``surface``'s grid, ``rotated``: e.g. a model's resting poses) and
+    ``group`` (K,) the view of each state, the states of all views run at once, each matched
+    through its view's rotation and pruned among its view's; then the result is (states, scores,
+    group).
     """
     s = np.array(states, dtype=float, copy=True)
-    P = np.asarray(points_T, dtype=float)[None]  # (1, N, 3)
+    fine = np.asarray(points_T, dtype=float).T.copy()  # (3, N): coordinates first, since numpy
+    # is slow at broadcasting over a last axis of length 3
+    coarse = prune_after is not None and coarse_stride > 1 and len(s) > keep
+    P = fine[:, ::coarse_stride] if coarse else fine
     fix = np.diag([0.0, 0.0, 0.0 if free_z else 1e9, 0.0])
-    planes = surface.planes
+    damp = np.diag([1.0, 1.0, 1.0, 1e-3])
+    planes, grid_R = surface.planes, surface.grid_R
+    if views is not None:
+        if exact_last:
+            raise ValueError("table_icp: exact nearest samples need one surface, not views")
+        group = np.asarray(group, dtype=np.int64)
+        view_G = np.stack([np.eye(3) if v.grid_R is None else v.grid_R for v in views])
+        grid_R = view_G[group]  # (K, 3, 3)
     score = np.zeros(len(s))
     for it, d_max in enumerate(schedule):
         if prune_after is not None and it == prune_after and len(s) > keep:
-            sel = _distinct_states(s, score, surface.z_order, keep)
+            if views is None:
+                sel = _distinct_states(s, score, surface.z_order, keep)
+            else:  # among each view's own states
+                sel = np.concatenate(
+                    [
+                        mine[_distinct_states(s[mine], score[mine], views[g].z_order, keep)]
+                        for g in range(len(views))
+                        if len(mine := np.flatnonzero(group == g))
+                    ]
+                )
+                group, grid_R = group[sel], grid_R[sel]
             s, score = s[sel], score[sel]
+            P = fine
         c, sn = np.cos(s[:, 3]), np.sin(s[:, 3])
         R = np.zeros((len(s), 3, 3))
         R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -sn, sn, c, 1.0
-        a = P - s[:, None, :3]  # (K, N, 3) lever arms in T
-        q = a @ R  # the points in O
-        if it >= len(schedule) - exact_last:  # exact nearest samples (KD-tree)
-            dist, idx = surface.tree.query(q.reshape(-1, 3))
-            n = surface.normals[idx].reshape(q.shape)
-            r = ((q - surface.points[idx].reshape(q.shape)) * n).sum(-1)
-            near = dist.reshape(q.shape[:2]) < d_max
-        else:  # the grid's tangent planes
-            pl = planes[surface.cell(q)]  # (K, N, 5): normal, offset, distance
-            n = pl[..., :3]
-            r = (q * n).sum(-1) - pl[..., 3]  # point-to-plane residuals
+        a = P[None] - s[:, :3, None]  # (K, 3, N) lever arms in T
+        exact = it >= len(schedule) - exact_last
+        if not exact and grid_R is not None:
+            R = R @ grid_R  # T to the grid's frame G (a rotated view's source); n . q - offset is
+            # the same in any frame
+        q = R.transpose(0, 2, 1) @ a  # (K, 3, N): the points in O (exact matches) or in G (grid)
+        if exact:  # exact nearest samples (KD-tree)
+            dist, idx = surface.tree.query(q.transpose(0, 2, 1).reshape(-1, 3))
+            shape = (len(s), q.shape[2])
+            n = surface.normals[idx].reshape(*shape, 3).transpose(0, 2, 1)
+            r = ((q - surface.points[idx].reshape(*shape, 3).transpose(0, 2, 1)) * n).sum(1)
+            near = dist.reshape(shape) < d_max
+        else:
+            pl = np.take(planes, surface.grid_cell_axes(np.moveaxis(q, 1, 0)), axis=0)
+            n = pl[..., :3].transpose(0, 2, 1)  # (K, 3, N) normals; offsets, distances (K, N)
+            r = (q * n).sum(1) - pl[..., 3]  # point-to-plane residuals
             near = pl[..., 4] < d_max
         w = near / (1.0 + (r / cauchy) ** 2)
-        n_T = n @ R.transpose(0, 2, 1)
-        J = np.concatenate(
-            [n_T, (a[..., 0] * n_T[..., 1] - a[..., 1] * n_T[..., 0])[..., None]], -1
-        )
-        Jw = J * w[..., None]
-        A = Jw.transpose(0, 2, 1) @ J
-        b = (Jw.transpose(0, 2, 1) @ r[..., None])[..., 0]
+        # The Jacobian (K, 4, N): the normal in T (n @ R^T), and the lever arm's moment about z.
+        nt = R @ n
+        J = np.concatenate([nt, (a[:, 0] * nt[:, 1] - a[:, 1] * nt[:, 0])[:, None]], axis=1)
+        Jw = J * w[:, None, :]
+        A = Jw @ J.transpose(0, 2, 1)
+        b = (Jw @ r[..., None])[..., 0]
         wsum = w.sum(axis=1)
-        A += (1e-6 * (wsum + 1))[:, None, None] * np.diag([1.0, 1.0, 1.0, 1e-3]) + fix
+        A += (1e-6 * (wsum + 1))[:, None, None] * damp + fix
         s += np.linalg.solve(A, b[..., None])[..., 0]
         score = wsum
-    return s, score
+    return (s, score) if views is None else (s, score, group)
 
 
 def _rotvec_matrix(w: np.ndarray) -> np.ndarray:

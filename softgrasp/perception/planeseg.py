@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse import coo_matrix
+from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull
 
@@ -71,11 +71,11 @@ def pixel_rays(K: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     """(H*W, 3) float32 rays (x/z, y/z, 1) of every pixel in the camera frame."""
     H, W = shape
     K = np.asarray(K, dtype=float)
-    u, v = np.meshgrid(np.arange(W), np.arange(H))
-    rays = np.stack(
-        [(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], np.ones_like(u, dtype=float)], -1
-    )
-    return rays.reshape(-1, 3).astype(np.float32)
+    rays = np.empty((H, W, 3), dtype=np.float32)  # x/z per column, y/z per row, broadcast
+    rays[..., 0] = ((np.arange(W) - K[0, 2]) / K[0, 0]).astype(np.float32)[None, :]
+    rays[..., 1] = ((np.arange(H) - K[1, 2]) / K[1, 1]).astype(np.float32)[:, None]
+    rays[..., 2] = 1.0
+    return rays.reshape(-1, 3)
 
 
 _RAYS: dict = {}
@@ -174,10 +174,41 @@ def table_frame(plane: np.ndarray, X_RC: np.ndarray) -> np.ndarray:
     return se3(np.column_stack([x, np.cross(n, x), n]), origin)
 
 
-def _inside_hull(xy: np.ndarray, hull_xy: np.ndarray, margin: float) -> np.ndarray:
+def _inside_hull(xy: np.ndarray, hull_xy: np.ndarray, margin: float, cells: int = 64) -> np.ndarray:
+    """Mask (N,) of the points xy (N, 2) inside the convex hull of ``hull_xy`` grown by ``margin``.
+
+    A raster of ``cells`` x ``cells`` over the grown hull's box sorts most points at once: a cell
+    whose four corners are inside holds only inside points (the hull is convex), a cell whose
+    corners are all beyond one edge only outside ones; the other points (along the boundary, or
+    beyond the raster) are tested edge by edge, each edge only on those no edge before has put
+    outside."""
     hull = ConvexHull(hull_xy)
     eq = hull.equations  # a x + b y + c <= 0 inside
-    return np.all(xy @ eq[:, :2].T + eq[:, 2] <= margin, axis=1)
+    lo = hull_xy.min(axis=0) - margin
+    step = (hull_xy.max(axis=0) + margin - lo) / cells
+    x, y = xy[:, 0], xy[:, 1]
+    i = np.floor((x - lo[0]) / step[0])
+    j = np.floor((y - lo[1]) / step[1])
+    in_box = (i >= 0) & (i < cells) & (j >= 0) & (j < cells)
+    # Each edge's value a x + b y + c - margin at the raster's corners: (cells + 1, cells + 1, E).
+    cx = lo[0] + step[0] * np.arange(cells + 1)
+    cy = lo[1] + step[1] * np.arange(cells + 1)
+    val = cx[:, None, None] * eq[:, 0] + cy[None, :, None] * eq[:, 1] + (eq[:, 2] - margin)
+    corners = np.stack([val[:-1, :-1], val[1:, :-1], val[:-1, 1:], val[1:, 1:]])
+    tol = 1e-9  # the raster decides only with a margin over rounding
+    all_in = (corners.max(axis=0) < -tol).all(axis=-1)  # (cells, cells)
+    all_out = (corners.min(axis=0) > tol).any(axis=-1)
+    status = np.where(all_in, 1, np.where(all_out, 0, 2)).astype(np.int8)
+    cell = np.full(len(xy), 2, dtype=np.int8)  # 0 outside, 1 inside, 2 to test (also beyond
+    # the raster: a grown hull's corners reach past its box)
+    k = np.flatnonzero(in_box)
+    cell[k] = status[i[k].astype(np.int64), j[k].astype(np.int64)]
+    out = cell == 1
+    todo = np.flatnonzero(cell == 2)
+    for a, b, c in eq:
+        todo = todo[x[todo] * a + y[todo] * b + c <= margin]
+    out[todo] = True
+    return out
 
 
 def cluster_organized(
@@ -187,35 +218,89 @@ def cluster_organized(
     graph joining points (N, 3) at flat pixel indices ``pixels`` that lie within ``radius_px`` pixels
     and ``eps`` metres of each other (PCL's organized connected components; the pixel window bridges
     a few missing readings)."""
-    H, W = shape
     n = len(pixels)
+    if n == 0:
+        return np.zeros(0, dtype=np.int32)
+    # Only the box of rows and columns the points occupy (the window never reaches past it).
+    v, u = np.divmod(np.asarray(pixels, dtype=np.int64), shape[1])
+    v0, u0 = int(v.min()), int(u.min())
+    H, W = int(v.max()) + 1 - v0, int(u.max()) + 1 - u0
+    pixels = (v - v0) * W + (u - u0)
     index = np.full(H * W, -1, dtype=np.int32)
     index[pixels] = np.arange(n, dtype=np.int32)
     index = index.reshape(H, W)
-    # The points as an image (one row per pixel), so that each offset of the window is a shifted
-    # view rather than a gather.
-    img = np.zeros((H * W, 3), dtype=points.dtype)
-    img[pixels] = points
-    img = img.reshape(H, W, 3)
-    x, y, z = img[..., 0], img[..., 1], img[..., 2]
+    # The points as three images, NaN where there is none (a distance to NaN fails the test), so
+    # that each offset of the window is a shifted view rather than a gather.
+    x, y, z = (np.full(H * W, np.nan, dtype=points.dtype) for _ in range(3))
+    for k, img in enumerate((x, y, z)):
+        img[pixels] = points[:, k]
+    x, y, z = x.reshape(H, W), y.reshape(H, W), z.reshape(H, W)
     eps2 = np.asarray(eps * eps, dtype=points.dtype)
-    rows, cols = [], []
-    for dv in range(radius_px + 1):  # the forward half of the window
-        for du in range(-radius_px, radius_px + 1):
-            if not (dv > 0 or du > 0):
-                continue
-            a_u, b_u = slice(max(0, -du), W - max(0, du)), slice(max(0, du), W - max(0, -du))
-            a_v, b_v = slice(0, H - dv), slice(dv, H)
-            ia, ib = index[a_v, a_u], index[b_v, b_u]
-            dx = x[a_v, a_u] - x[b_v, b_u]
-            dy = y[a_v, a_u] - y[b_v, b_u]
-            dz = z[a_v, a_u] - z[b_v, b_u]
-            near = (ia >= 0) & (ib >= 0) & (dx * dx + dy * dy + dz * dz < eps2)
-            rows.append(ia[near])
-            cols.append(ib[near])
-    rows, cols = np.concatenate(rows), np.concatenate(cols)
-    graph = coo_matrix((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(n, n))
-    return connected_components(graph, directed=False)[1]
+
+    def joined(dv, du, a_sel=None, b_sel=None):
+        """(index a, index b) of the point pairs (dv, du) pixels apart within eps: all of them,
+        or those of the boolean masks (over the shifted views) a_sel / b_sel."""
+        a_u, b_u = slice(max(0, -du), W - max(0, du)), slice(max(0, du), W - max(0, -du))
+        a_v, b_v = slice(0, H - dv), slice(dv, H)
+        ia, ib = index[a_v, a_u], index[b_v, b_u]
+        if a_sel is None:
+            d2 = None
+            for img in (x, y, z):
+                d = img[a_v, a_u] - img[b_v, b_u]
+                d *= d
+                d2 = d if d2 is None else d2.__iadd__(d)
+            near = d2 < eps2  # NaN (no point at either end) compares False
+            return ia[near], ib[near]
+        ia, ib = ia[a_sel], ib[a_sel]
+        ok = (ia >= 0) & (ib >= 0)
+        ia, ib = ia[ok], ib[ok]
+        near = ((points[ia] - points[ib]) ** 2).sum(axis=1) < eps2
+        return ia[near], ib[near]
+
+    # Components in two rounds, the same partition as of the whole graph at once: first over the
+    # edges to the right and down neighbours (most of the joins); then the other offsets of the
+    # window join those labels, tested only where the two pixels' labels differ (few).
+    offsets = _forward_offsets(radius_px)
+    first = [joined(dv, du) for dv, du in offsets if dv + abs(du) == 1]
+    lab = _components(
+        np.concatenate([a for a, _ in first]), np.concatenate([b for _, b in first]), n
+    )
+    L = np.full(H * W, -1, dtype=np.int32)
+    L[pixels] = lab
+    L = L.reshape(H, W)
+    ra, ca = [], []
+    for dv, du in offsets:
+        if dv + abs(du) == 1:
+            continue
+        a_u, b_u = slice(max(0, -du), W - max(0, du)), slice(max(0, du), W - max(0, -du))
+        differ = L[0 : H - dv, a_u] != L[dv:H, b_u]
+        ia, ib = joined(dv, du, differ)
+        ra.append(lab[ia])
+        ca.append(lab[ib])
+    ra = np.concatenate(ra) if ra else np.zeros(0, dtype=lab.dtype)
+    ca = np.concatenate(ca) if ca else np.zeros(0, dtype=lab.dtype)
+    lab = _components(ra, ca, int(lab.max()) + 1)[lab]
+    # Numbered by each component's first point, as one connected_components call numbers them.
+    _, first_point = np.unique(lab, return_index=True)
+    rank = np.empty(len(first_point), dtype=np.int32)
+    rank[np.argsort(first_point, kind="stable")] = np.arange(len(first_point), dtype=np.int32)
+    return rank[lab]
+
+
+def _forward_offsets(radius_px: int) -> list[tuple[int, int]]:
+    """The (dv, du) pixel offsets of the forward half of a window of ``radius_px`` pixels."""
+    return [
+        (dv, du)
+        for dv in range(radius_px + 1)
+        for du in sorted(range(-radius_px, radius_px + 1), key=abs)
+        if dv > 0 or du > 0
+    ]
+
+
+def _components(rows: np.ndarray, cols: np.ndarray, n: int) -> np.ndarray:
+    """Labels (n,) of the connected components of the undirected graph with edges rows-cols."""
+    graph = csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+    return connected_components(graph, directed=False)[1].astype(np.int32)
 
 
 def plane_seg(
@@ -280,13 +365,14 @@ def plane_seg(
     table_pts = pts_sub[near[:: max(1, len(near) // 4000)]]
     hull_xy = transform_points(X_TC, table_pts)[:, :2]
     pts_C = rays[fg] * flat[fg, None]
-    inside = _inside_hull(transform_points(X_TC, pts_C)[:, :2], hull_xy, p.hull_margin)
+    xy_T = np.column_stack([pts_C @ X_TC[k, :3] + X_TC[k, 3] for k in range(2)])  # on the table
+    inside = _inside_hull(xy_T, hull_xy, p.hull_margin)
     fg, pts_C = fg[inside], pts_C[inside]
     result.foreground = fg
     if len(fg) == 0:
         result.reason = "no point above the plane lies over the table"
         return result
-    pts_R = transform_points(X_RC, pts_C)
+    pts_R = transform_points(X_RC, pts_C) if has_world else pts_C.astype(float)
     labels = cluster_organized(fg, pts_C, depth.shape, p.cluster_eps, p.cluster_radius_px)
     segments = []
     counts = np.bincount(labels)

@@ -15,8 +15,8 @@ import time
 import warnings
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
 
 from ..errors import InputError
 from ..geometry import invert, se3, transform_points
@@ -102,7 +102,10 @@ class LocalizeParams:
     min_points: int = 40  # smaller segments are skipped before ICP ...
     min_point_fraction: float = 0.08  # ... and those with fewer than this share of the points the
     # model would give at the segment's distance (see expected_points)
-    polish_top: int = 1  # best planar hypotheses polished (height free) per model
+    polish_top: int = 1  # best planar hypotheses polished (height free) per model ...
+    polish_floor: float = 0.5  # ... when the best planar likelihood reaches this share of tau_l
+    # (the polish lifts a likelihood by at most 0.09 on the real set and simulated scenes, so a
+    # planar hypothesis below half of tau_l cannot reach it; 0: polish always)
     all_rests: bool = True  # search every resting pose of a mesh; False: only its file's z up
     duplicate_distance: float = 0.005  # one object: same model, origins closer than this (m) ...
     duplicate_share: float = 0.5  # ... or than this share of the model's smallest extent (two
@@ -154,9 +157,13 @@ def footprint(seg_T: np.ndarray) -> tuple[np.ndarray, float]:
     table, and the hull's diameter (metres). Unlike the point centroid, the hull's centre is not
     pulled towards the faces the camera happens to see."""
     xy = seg_T[:, :2]
-    try:
-        hull = xy[ConvexHull(xy).vertices]
-    except QhullError:
+    if len(xy) < 3:
+        return xy.mean(axis=0), float(np.ptp(xy, axis=0).max())
+    # OpenCV's 2-D hull (indices, so the vertices keep their float64 values): many times faster
+    # than Qhull on tens of thousands of points
+    idx = cv2.convexHull(xy.astype(np.float32), returnPoints=False)
+    hull = xy[np.asarray(idx).ravel()]
+    if len(hull) < 3:
         return xy.mean(axis=0), float(np.ptp(xy, axis=0).max())
     a, b = hull, np.roll(hull, -1, axis=0)
     cross = a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1]
@@ -190,33 +197,46 @@ def expected_points(surface: ModelSurface, distance: float, fx: float) -> float:
     return 0.5 * surface.area * (fx / distance) ** 2
 
 
-def _planar_rest(seg, surf, ps, view, step_deg, p, seg_T, centre, diameter, keep_all):
-    """The planar stage of Algorithm 1 for one model in one resting pose on one segment: (starts,
-    their converged states (x, y, z, theta) in T, X_RO, likelihoods), or why the segment cannot be
-    the model resting so."""
+def _rest_check(seg, surf, view, p, seg_T, diameter) -> str | None:
+    """Why a segment cannot be the model in one resting pose (its size, or too few points for it
+    at its distance), or None."""
     why = segment_size_check(seg_T, diameter, surf, p.size_margin)
     if why is None:
         dist = float(np.linalg.norm(seg.centroid - view.X_RC[:3, 3]))
         need = p.min_point_fraction * expected_points(surf, dist, float(view.K[0, 0]))
         if len(seg.points) < need:
             why = f"{len(seg.points)} points, {surf.name} would give at least {need:.0f} here"
-    if why:
-        return why
-    pts_T = subsample(seg_T, p.icp.max_points)
-    pts_T_full = subsample(seg_T, p.icp.max_points_full)
-    starts = in_plane_starts(np.array([centre[0], centre[1], -surf.z_min]), step_deg, surf.z_order)
-    s, score = table_icp(
-        pts_T,
-        surf,
-        starts,
+    return why
+
+
+def _planar(surfs, ps, view, step_deg, p, seg_T, centre, keep_all):
+    """The planar stage of Algorithm 1 on one segment for one model in several resting poses
+    (``surfs``: views of one grid, see ``ModelSurface.rotated``), all run in one batch: per pose
+    (starts, their converged states (x, y, z, theta) in T, X_RO of the pose's frame, likelihoods)."""
+    starts = [
+        in_plane_starts(np.array([centre[0], centre[1], -v.z_min]), step_deg, v.z_order)
+        for v in surfs
+    ]
+    group = np.concatenate([np.full(len(st), g) for g, st in enumerate(starts)])
+    base = surfs[0] if surfs[0].grid_R is None else surfs[0].grid_source
+    s, _, group = table_icp(
+        subsample(seg_T, p.icp.max_points),
+        base,
+        np.concatenate(starts),
         p.icp.planar_schedule,
         cauchy=p.icp.cauchy,
         prune_after=None if keep_all else p.icp.prune_after,
         keep=p.icp.keep,
+        coarse_stride=p.icp.coarse_stride,
+        views=surfs,
+        group=group,
     )
     X_RO = np.stack([ps.X_RT @ planar_pose(si) for si in s])
-    l, _, _ = likelihood(transform_points(ps.X_RT, pts_T_full), surf, X_RO, view, p.likelihood)
-    return starts, s, X_RO, l
+    # One likelihood for all: a pose's X_RO of its view is X_RO @ se3(grid_R) of the grid's source.
+    to_base = np.stack([se3(np.eye(3) if v.grid_R is None else v.grid_R) for v in surfs])
+    pts_R = transform_points(ps.X_RT, subsample(seg_T, p.icp.max_points_rank))
+    l, _, _ = likelihood(pts_R, base, X_RO @ to_base[group], view, p.likelihood)
+    return [(starts[g], s[group == g], X_RO[group == g], l[group == g]) for g in range(len(surfs))]
 
 
 def _polish(seg, surf, ps, view, p, seg_T, states):
@@ -244,6 +264,7 @@ def localize_segment(
     params: LocalizeParams,
     keep: list | None = None,
     seg_index: int = -1,
+    min_likelihood: float = 0.0,
 ) -> tuple[int, np.ndarray, float, float, float] | str:
     """Best (model index, X_RO, likelihood, f_seg, f_model) over the models for one segment, or why
     no model can be the segment.
@@ -253,7 +274,9 @@ def localize_segment(
     distinct best after a few iterations; the likelihood of the survivors. Per model, the
     ``polish_top`` best of them over all its resting poses are polished with the height free
     (x, y, z, theta; the tilt stays the table's, which the plane fit knows far better than a few
-    hundred noisy object points); the best likelihood wins.
+    hundred noisy object points); the best likelihood wins. A model whose best planar
+    likelihood stays below ``polish_floor`` times ``min_likelihood`` is not polished: it could not
+    be reported.
     """
     p = params
     if len(seg.points) < p.min_points:
@@ -265,27 +288,36 @@ def localize_segment(
     reasons = []
     for mi, model_surf in enumerate(surfaces):
         rests = model_surf.rest_rotations if p.all_rests else model_surf.rest_rotations[:1]
-        planar = []  # (rest index, its surface, converged states, their likelihoods)
-        for k, R_rest in enumerate(rests):
+        fits = {}  # resting poses the segment may be, by the grid their views share
+        for k in range(len(rests)):
             if k > 0:  # rule the segment out before preparing the pose, when its size already does
                 h, r = model_surf.rest_size(k)
                 if float(seg_T[:, 2].max()) > h + p.size_margin or diameter > 2 * r + p.size_margin:
                     reasons.append(f"too large for {model_surf.name} resting on face {k}")
                     continue
             surf = model_surf.rested(k)
-            found = _planar_rest(
-                seg, surf, ps, view, step_deg, p, seg_T, centre, diameter, keep is not None
+            why = _rest_check(seg, surf, view, p, seg_T, diameter)
+            if why:
+                reasons.append(why)
+            else:
+                fits.setdefault(id(surf.grid_idx), []).append((k, surf))
+        planar = []  # (rest index, its surface, converged states, their likelihoods)
+        for pairs in fits.values():
+            found = _planar(
+                [v for _, v in pairs], ps, view, step_deg, p, seg_T, centre, keep is not None
             )
-            if isinstance(found, str):
-                reasons.append(found)
-                continue
-            starts, s, X_RO, l = found
-            if keep is not None:  # every start converged (no pruning when hypotheses are kept)
-                keep.append(
-                    Hypotheses(seg_index, mi, starts[:, 3].copy(), X_RO @ se3(R_rest), l, k)
-                )
-            planar.append((k, surf, s, l))
+            for (k, surf), (starts, s, X_RO, l) in zip(pairs, found):
+                if keep is not None:  # every start converged (no pruning when hypotheses are kept)
+                    keep.append(
+                        Hypotheses(seg_index, mi, starts[:, 3].copy(), X_RO @ se3(rests[k]), l, k)
+                    )
+                planar.append((k, surf, s, l))
+        planar.sort(key=lambda e: e[0])
         if not planar:
+            continue
+        best_planar = max(float(l.max()) for _, _, _, l in planar)
+        if best_planar < p.polish_floor * min_likelihood:
+            reasons.append(f"planar likelihood {best_planar:.2f} as {model_surf.name}")
             continue
         # The polish_top most likely planar hypotheses over the model's resting poses.
         owner = np.concatenate([np.full(len(l), i) for i, (_, _, _, l) in enumerate(planar)])
@@ -333,7 +365,7 @@ def localize(
     out = Detections(planeseg=ps, reason=ps.reason)
     keep = out.hypotheses if keep_hypotheses else None
     for si, seg in enumerate(ps.segments):
-        best = localize_segment(seg, surfaces, ps, view, step_deg, params, keep, si)
+        best = localize_segment(seg, surfaces, ps, view, step_deg, params, keep, si, min_likelihood)
         if isinstance(best, str):
             out.skipped.append((si, best))
             continue
