@@ -21,8 +21,8 @@ subsystem, for reading:
 - ``assembly``: the insertion and the paper's experiments' set-up.
 """
 
-from .arm import ARM, ArmParams
-from .assembly import ASSEMBLY, AssemblyParams
+from .arm import ARM, SIDES, TORSO, ArmParams, TorsoParams
+from .assembly import ASSEMBLY, IN_AIR, AssemblyParams, InAirParams
 from .brick import BLOCK_COLOURS, BRICK, CLUTCH, TABLE, BrickDims, ClutchParams, TableParams
 from .grasp import GRASP, GRASP_SPREAD_LEVELS_MM, GraspParams
 from .gripper import HARD_GRIPPER, HardGripperParams
@@ -32,7 +32,12 @@ from .soft_hand import SOFT_HAND, SoftHandParams
 
 __all__ = [
     "ARM",
+    "SIDES",
+    "TORSO",
+    "TorsoParams",
     "ASSEMBLY",
+    "IN_AIR",
+    "InAirParams",
     "BLOCK_COLOURS",
     "BRICK",
     "CLUTCH",

@@ -124,3 +124,53 @@ class ArmParams:
 
 
 ARM = ArmParams()
+
+
+@dataclass(frozen=True)
+class TorsoParams:
+    """Baxter's torso with its two arms (the dual-arm scene, ``sim.dual_arm``), metres/radians.
+
+    The mounts are baxter_description's (RethinkRobotics/baxter_common,
+    ``baxter_description/urdf/baxter_base/baxter_base.xacro``): joint ``left_torso_arm_mount`` at
+    (0.024645, 0.219645, 0.118588) from the torso, turned +0.7854 rad about z (``right_``: y and the
+    turn mirrored), and the S0 axis (``left_s0``'s origin, where DH frame 0 sits) at (0.055695, 0,
+    0.011038) in the mount's frame. The S0 axes are thus 0.518 m apart, each turned 45 deg out.
+
+    Placement: the torso's origin at ``xyz`` in W puts both S0 axes at the single arm's height
+    (``ArmParams.mount_xyz``: 0.93 m, which the table and the sensor are laid out for) and 0.20 m
+    from W's origin along x, as that arm's. Each arm has its own fixed error (``joint_offset_seed``)
+    and its own stream of per-move errors (``move_error_stream``): drawn independently per arm.
+    """
+
+    xyz: tuple[float, float, float] = (0.13640, 0.0, 0.80)
+    yaw: float = 0.0
+    mount_xyz: tuple[float, float, float] = (0.024645, 0.219645, 0.118588)  # the left mount
+    mount_yaw: float = 0.7854  # the left mount's turn (the right one's is -mount_yaw)
+    s0_offset: tuple[float, float, float] = (0.055695, 0.0, 0.011038)
+    joint_offset_seeds: tuple[int, int] = (2014, 2015)  # (left, right) robot's fixed errors
+    move_error_streams: tuple[int, int] = (30, 31)  # (left, right) per-move draws' generators
+
+    def s0_pose(self, side: str) -> tuple[tuple[float, float, float], float]:
+        """(xyz in W, yaw) of DH frame 0 (the S0 axis) of the ``side`` ("left" | "right") arm."""
+        sign = _side_sign(side)
+        yaw_m = self.yaw + sign * self.mount_yaw
+        ct, st = np.cos(self.yaw), np.sin(self.yaw)
+        mx, my, mz = self.mount_xyz[0], sign * self.mount_xyz[1], self.mount_xyz[2]
+        cm, sm = np.cos(yaw_m), np.sin(yaw_m)
+        ox, oy, oz = self.s0_offset
+        x = self.xyz[0] + ct * mx - st * my + cm * ox - sm * oy
+        y = self.xyz[1] + st * mx + ct * my + sm * ox + cm * oy
+        return (float(x), float(y), float(self.xyz[2] + mz + oz)), float(yaw_m)
+
+
+#: The two arms of the dual-arm scene, in the order of ``TorsoParams``' per-arm tuples.
+SIDES = ("left", "right")
+
+
+def _side_sign(side: str) -> int:
+    if side not in SIDES:
+        raise ValueError(f"an arm's side is one of {', '.join(SIDES)}, got {side!r}")
+    return 1 if side == "left" else -1
+
+
+TORSO = TorsoParams()

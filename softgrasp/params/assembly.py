@@ -66,3 +66,32 @@ class AssemblyParams:
 
 
 ASSEMBLY = AssemblyParams()
+
+
+@dataclass(frozen=True)
+class InAirParams:
+    """Dual-arm assembly in the air (``trial.inair``): how the two bricks are grasped, held and
+    stacked. The geometry that sets them (docs/inair.md):
+
+    - A top grasp covers the studs under the hand, so the lower brick's free studs are the ones its
+      hand leaves: each brick is grasped ``end_grasp_pitches`` stud pitches off its centre along its
+      length (its outer end), and the upper brick seats ``stack_pitches`` pitches along the lower
+      one (the two free halves overlap: 2 pitches = 2 x 2 studs).
+    - The two hands then point the same way, their axes (2 x end grasp + stack) pitches apart:
+      2 x 2 + 2 = 6 pitches = 96 mm. Two of the arm's wrist links (cylinders of
+      ``ArmParams.link_radius``) clear each other only from about 101 mm (``inair_clearance``), so
+      each grasp leans its hand ``lean_deg`` away from the other hand, about the brick's width
+      axis: the wrists part by 2 h sin(lean) at a height h above the bricks.
+    """
+
+    hold_arm: str = "left"  # holds the lower brick still; the other arm presses the upper one
+    end_grasp_pitches: int = 2  # the soft hand's one finger pair, a jaw, then sits on the brick
+    stack_pitches: int = 2
+    lean_deg: float = 8.0
+    # Where the lower brick is held (and localized in the hand): on the sensor's optical axis at
+    # ``ArmParams.present_distance``, upright, its free end towards the press arm.
+    # How far the hold hand rises, opened, before the pull test (m).
+    withdraw_height: float = 0.08
+
+
+IN_AIR = InAirParams()

@@ -34,7 +34,7 @@ from scipy.spatial.transform import Rotation, Slerp
 from ..geometry import se3
 from ..native import quiet_native_output
 from ..params import ARM, ArmParams
-from .bodies import exclude_self_pairs, link_pose, pose_to_pybullet
+from .bodies import ROBOT_GROUP, exclude_self_pairs, link_pose, pose_to_pybullet
 from .hands import hand_class, urdf_frame_link, urdf_joint
 
 ARM_JOINTS = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
@@ -369,7 +369,9 @@ class Arm:
     ``robot_error()``; ``FixedError.zero()`` for a perfectly calibrated arm); ``joint_offsets``
     (7,) radians, if given, replaces its encoder offsets. ``moves`` (a ``MoveError``, or None for
     none) adds the changing part to every move (``begin_move``). ``hand_params`` replaces the
-    hand's default parameters (``SoftHandParams`` or ``HardGripperParams``).
+    hand's default parameters (``SoftHandParams`` or ``HardGripperParams``). ``collision_group``:
+    the broadphase bit of its moving links (``bodies.exclude_self_pairs``; two arms of one robot
+    have two, so that they collide with each other).
     """
 
     def __init__(
@@ -382,6 +384,7 @@ class Arm:
         hand_params=None,
         fixed: FixedError | None = None,
         moves: MoveError | None = None,
+        collision_group: int = ROBOT_GROUP,
     ):
         self.client, self.params = client, p
         self.hand_kind = hand
@@ -403,7 +406,7 @@ class Arm:
                 useFixedBase=True,
                 flags=client.URDF_USE_INERTIA_FROM_FILE,
             )
-        exclude_self_pairs(client, self.body)
+        exclude_self_pairs(client, self.body, collision_group)
         names = {
             client.getJointInfo(self.body, j)[1].decode(): j
             for j in range(client.getNumJoints(self.body))

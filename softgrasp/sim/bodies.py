@@ -90,14 +90,15 @@ def get_base_pose(client, body: int, X_com_link: np.ndarray | None = None) -> np
 ROBOT_GROUP = 64
 
 
-def exclude_self_pairs(client, body: int) -> None:
+def exclude_self_pairs(client, body: int, group: int = ROBOT_GROUP) -> None:
     """Keep pairs of ``body``'s own moving links out of the broadphase. pybullet loads a URDF
     without self-collision, so the narrow phase rejects such a pair every step anyway; but their
     bounding boxes overlap (a finger's segments at each joint, fingers side by side), and each
     such pair costs a cache entry and a rejection per step. The links keep colliding with
-    everything else; the base keeps its own filter."""
+    everything else, another robot's links too if it has another ``group`` bit; the base keeps
+    its own filter."""
     for link in range(client.getNumJoints(body)):
-        client.setCollisionFilterGroupMask(body, link, ROBOT_GROUP, -1 & ~ROBOT_GROUP)
+        client.setCollisionFilterGroupMask(body, link, group, -1 & ~group)
 
 
 def touches_besides(client, body: int, ignore: int) -> bool:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 from bisect import bisect_left
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -17,9 +18,13 @@ import numpy as np
 from ..camera import look_at
 from ..params import ARM, GRASP, ArmParams
 from .arm import Arm, MoveError
-from .bodies import link_frame_refresher
+from .bodies import ROBOT_GROUP, link_frame_refresher
 from .hands import configure_physics, hand_parameters
 from .scene import TabletopScene, grasp_keep_clear
+
+
+class ArmCollision(RuntimeError):
+    """Two arms of the robot touched (``RobotWorld`` with several arms checks every few steps)."""
 
 
 class RobotWorld(TabletopScene):
@@ -31,6 +36,12 @@ class RobotWorld(TabletopScene):
     changing part of its error (``sim.arm.MoveError``; None: none). Random bricks
     keep clear of the open hand at each other's grasps (``scene.grasp_keep_clear``: the robot may
     pick any of them). Other arguments as for ``TabletopScene``.
+
+    ``arms`` (name -> ``ArmParams``), if given, loads several arms instead of the one of
+    ``arm_params`` (the dual-arm scene: ``sim.dual_arm.side_arms``), each with its own fixed error
+    (from its params' seed, or ``arm_fixed`` for all) and per-move error stream; ``.arms`` holds
+    them by name, ``.arm`` is the one the motions move (the first; ``using`` switches it), and
+    every physics step runs every hand's controller.
     """
 
     def __init__(
@@ -45,6 +56,7 @@ class RobotWorld(TabletopScene):
         move_seed: int | None = None,
         gui: bool = False,
         hand_params=None,
+        arms: dict[str, ArmParams] | None = None,
         **kwargs,
     ):
         self.hand_kind = hand
@@ -52,6 +64,7 @@ class RobotWorld(TabletopScene):
         self.joint_offsets = joint_offsets
         self.arm_fixed, self.move_seed = arm_fixed, move_seed
         self.arm_params = arm_params
+        self.arm_layout = {"arm": arm_params} if arms is None else dict(arms)
         self.gui = gui
         self.sim_time = 0.0
         kwargs.setdefault("keep_clear", grasp_keep_clear())
@@ -62,23 +75,61 @@ class RobotWorld(TabletopScene):
         validated at (``time_step``, ``solver_iterations``, ``constraint_solver`` of its parameters)."""
         super().reset(poses)
         configure_physics(self.client, hand_parameters(self.hand_kind, self.hand_params))
-        self.arm = Arm(
-            self.client,
-            self.hand_kind,
-            self.arm_params,
-            self.joint_offsets,
-            hand_params=self.hand_params,
-            fixed=self.arm_fixed,
-            moves=None if self.move_seed is None else MoveError(self.move_seed, self.arm_params),
-        )
+        self.arms = {
+            name: Arm(
+                self.client,
+                self.hand_kind,
+                p,
+                self.joint_offsets,
+                hand_params=self.hand_params,
+                fixed=self.arm_fixed,
+                moves=None if self.move_seed is None else MoveError(self.move_seed, p),
+                collision_group=ROBOT_GROUP << k,
+            )
+            for k, (name, p) in enumerate(self.arm_layout.items())
+        }
+        self.arm = next(iter(self.arms.values()))
         self.sim_time = 0.0
         # Looked up once: ``step`` runs every physics step (a client attribute is a new callable each
         # time it is read).
         self._step_simulation = self.client.stepSimulation
-        self._refresh_link_frames = link_frame_refresher(
-            self.client, self.arm.body, self.arm.tool_link
-        )
-        self._refresh_link_frames()
+        self._controllers = [a.hand.before_step for a in self.arms.values()]
+        self._refreshers = [
+            link_frame_refresher(self.client, a.body, a.tool_link) for a in self.arms.values()
+        ]
+        for refresh in self._refreshers:
+            refresh()
+        bodies = [a.body for a in self.arms.values()]
+        self._arm_pairs = [(a, b) for i, a in enumerate(bodies) for b in bodies[i + 1 :]]
+        self._steps_since_check = 0
+
+    def _check_arms(self, every: int = 8) -> None:
+        """Every ``every`` steps: raise ``ArmCollision`` if two arms touch (a robot's collision
+        detection stops it there)."""
+        self._steps_since_check += 1
+        if self._steps_since_check < every:
+            return
+        self._steps_since_check = 0
+        names = {a.body: name for name, a in self.arms.items()}
+        for a, b in self._arm_pairs:
+            touch = self.client.getContactPoints(bodyA=a, bodyB=b)
+            if touch:
+                links = sorted({(pt[3], pt[4]) for pt in touch})
+                raise ArmCollision(
+                    f"the {names[a]} and {names[b]} arms touched (links {links}: -1 is the base, "
+                    f"0-6 the arm's, higher the hand's)"
+                )
+
+    @contextmanager
+    def using(self, name: str):
+        """Within the block, motions move the arm ``name`` (of ``.arms``); the others hold."""
+        if name not in self.arms:
+            raise ValueError(f"no arm {name!r} in this world: it has {', '.join(self.arms)}")
+        before, self.arm = self.arm, self.arms[name]
+        try:
+            yield self.arm
+        finally:
+            self.arm = before
 
     @cached_property
     def dt(self) -> float:
@@ -89,12 +140,16 @@ class RobotWorld(TabletopScene):
         """Advance n physics steps, running the hand's controller before each and refreshing the
         arm's link frames after each (so that reading the true tool pose between steps, as scoring
         and probes do, leaves the simulation as it is: ``bodies.link_pose``)."""
-        before_step, step, dt = self.arm.hand.before_step, self._step_simulation, self.dt
-        refresh = self._refresh_link_frames
+        step, dt = self._step_simulation, self.dt
+        controllers, refreshers = self._controllers, self._refreshers
         for _ in range(n):
-            before_step(dt)
+            for control in controllers:
+                control(dt)
             step()
-            refresh()
+            for refresh in refreshers:
+                refresh()
+            if self._arm_pairs:
+                self._check_arms()
             self.sim_time += dt
             if self.gui:
                 time.sleep(dt)
@@ -178,7 +233,7 @@ class RobotWorld(TabletopScene):
         # Per segment i: the joint speeds (qs[i+1] - qs[i]) / (tau[i+1] - tau[i]).
         speeds = (qs[1:] - qs[:-1]) / (tau[1:] - tau[:-1])[:, None]
         arrivals, last = tau.tolist(), len(tau) - 2
-        profile = Trapezoid(float(tau[-1]), self.arm_params.ramp_time)
+        profile = Trapezoid(float(tau[-1]), self.arm.params.ramp_time)
         duration, dt, command, step = profile.duration, self.dt, self.arm.command, self.step
         n = max(1, int(np.ceil(duration / dt)))
         # Per step in plain floats: the same operations as on the arrays, without numpy's

@@ -63,6 +63,29 @@ def insert(
     stops ("contact": the wrist force rose by the guard force, before the press), after "insert"
     and "lift" (untimed). ``on_check()``, if given, observes the descent from above the brick:
     it is called at every check of the guard (every few physics steps)."""
+    X_WE = insertion_pose(world, X_EO, X_W0)
+    reachable, timings = press(world, X_WE, p, on_stage, on_check)
+    if not reachable:
+        return False, timings
+    clock = time.perf_counter()
+    reachable = lift_clear(world, X_WE)
+    timings["lift"] = round((time.perf_counter() - clock) * 1e3, 1)
+    if reachable and on_stage is not None:
+        on_stage("lift", world)
+    return reachable, timings
+
+
+def press(
+    world,
+    X_WE: np.ndarray,
+    p: AssemblyParams = ASSEMBLY,
+    on_stage=None,
+    on_check=None,
+) -> tuple[bool, dict]:
+    """Carry the held brick to ``p.insert_clearance`` above the hand pose X_WE that seats it (as the
+    robot believes: FK of its encoders), descend guarded, press ``p.press_depth`` past it and hold
+    the press for ``p.press_time``. Returns (reachable, stage timings in ms: "carry", "insert");
+    ``on_stage`` and ``on_check`` as for ``insert``."""
     arm, timings = world.arm, {}
     clock = time.perf_counter()
 
@@ -73,7 +96,6 @@ def insert(
             on_stage(stage, world)
         clock = time.perf_counter()
 
-    X_WE = insertion_pose(world, X_EO, X_W0)
     above = se3(None, (0.0, 0.0, p.insert_clearance)) @ X_WE
     carry = arm.plan_line(above, arm.measured_q(), step=0.03)
     if carry is None:
@@ -94,13 +116,20 @@ def insert(
         on_stage("contact", world)  # the descent stopped: first contact (or the end of the line)
     world.wait(p.press_time)
     lap("insert")
+    return True, timings
+
+
+def lift_clear(world, X_WE: np.ndarray, p: AssemblyParams = ASSEMBLY) -> bool:
+    """Lift the hand ``GraspParams.lift_height`` above the seat pose X_WE and hold until the bricks
+    rest (at most ``p.hold_time``): the pull that tells a clutched pair from a loose one. False if
+    the lift is out of reach."""
+    arm = world.arm
     lift = arm.plan_line(
         se3(None, (0.0, 0.0, GRASP.lift_height)) @ X_WE, arm.measured_q(), step=0.02
     )
     if lift is None:
-        return False, timings
+        return False
     world.follow(lift, arm.path_times(lift, GRASP.move_speed))
     # The last thing a trial simulates: once both bricks rest, their heights are final.
     world.wait_until_still(p.hold_time, bodies=[b.body for b in world.blocks])
-    lap("lift")
-    return True, timings
+    return True

@@ -1,0 +1,402 @@
+"""Dual-arm assembly in the air (the paper's future work, Sec. 4), stage by stage, decided by physics.
+
+Two arms on one torso (``sim.dual_arm``) with the same kind of hand, the one RGB-D sensor, two
+bricks on the table. The trial is built from the tabletop trial's stages, each run by one arm
+(``RobotWorld.using``): Algorithm 1 localizes both bricks (complete scenario) or the noise scenario
+perturbs both believed poses (Eq. 1-2, a draw each); each arm grasps one brick (``execute_grasp``)
+by its outer end, its hand leaning outwards (``end_grasps``); both lift; the press arm's brick is
+localized in its hand first (HI-HI, SI-SI: ``localize_grasped``, Algorithm 2 with the hand's mask)
+and waits beside; the hold arm brings the lower brick before the sensor (``hold_pose``), is
+localized there and holds still; from the two estimates the press arm plans the upper brick's seat
+on the lower one's free studs (``seat_pose``) and presses (``insertion.press``); the hold hand opens
+and withdraws; the press arm lifts (``insertion.lift_clear``): the lower brick hanging from the
+clutch is the pull test, the same as the tabletop's.
+
+Stages reached, in order (``STAGES``): grasped (both), lifted (both clear of the table), in contact
+(the bricks touched during the press), clutched (at the intended studs), held (the pull test).
+Outcomes (``OUTCOMES``): held, off_by_N (clutched N stud pitches from the intended place), or the
+first failure: grasp_failed, unreachable, arm_collision (the arms touched: the robot stops),
+dropped (a brick left its hand), jam (the press ended in contact, unclutched), missed (no contact),
+released (clutched, but the pull parted the bricks).
+Poses are 4x4 world-frame (W) matrices, metres; O is a brick's frame, E a hand's.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from ..calibration import load_calibration
+from ..configs import check_config, check_noise, check_scenario, planar_noise
+from ..errors import InputError
+from ..geometry import invert, rot_z, se3
+from ..params import ARM, ASSEMBLY, BRICK, IN_AIR, SIDES, InAirParams
+from ..sim.dual_arm import side_arms
+from ..sim.robot_world import ArmCollision
+from ..sim.scene import process_client
+from .grasp import bottom_height, execute_grasp, grasp_poses
+from .inhand import in_hand_params, localize_grasped
+from .insertion import lift_clear, press
+from .record import error_dict
+from .run import belief_sigma, localize_table, studs_off
+from .world import AssemblyWorld, nearest_block, noise_scene_poses, process_model, share_model
+
+#: The stages of an in-air trial, in the order a trial reaches them.
+STAGES = ("grasped", "lifted", "in_contact", "clutched", "held")
+#: Outcomes of an in-air trial ("off_by_N" for any N >= 1).
+OUTCOMES = (
+    "held",
+    "off_by_N",
+    "grasp_failed",
+    "unreachable",
+    "arm_collision",
+    "dropped",
+    "jam",
+    "missed",
+    "released",
+    "failure",
+)
+
+
+def _ry(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return se3(np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]))
+
+
+def end_grasps(model, hand: str, p: InAirParams = IN_AIR, hand_params=None) -> list[np.ndarray]:
+    """Grasps X_EO of ``model`` by either end: the tabletop top grasps (``grasp.grasp_poses``) slid
+    ``p.end_grasp_pitches`` along the brick's length and leaned ``p.lean_deg`` outwards (the hand's
+    top away from the brick's free end) about the width axis through the brick's centre line."""
+    slide = p.end_grasp_pitches * BRICK.pitch
+    lean = np.radians(p.lean_deg)
+    out = []
+    for X_EO in grasp_poses(model, hand, hand_params=hand_params):
+        X_OE = invert(X_EO)
+        for s in (1.0, -1.0):  # the hand at the brick's -s end, the free end at +s
+            out.append(invert(se3(None, (-s * slide, 0.0, 0.0)) @ _ry(-s * lean) @ X_OE))
+    return out
+
+
+def free_end(X_EO: np.ndarray) -> float:
+    """+1 or -1: the end of the brick (along its x) that the hand grasping it at X_EO leaves free."""
+    return 1.0 if invert(X_EO)[0, 3] < 0 else -1.0
+
+
+def hold_pose(X_EO: np.ndarray, X_WC: np.ndarray, towards: np.ndarray) -> np.ndarray:
+    """X_WE holding the lower brick (planned grasp X_EO) upright on the sensor's optical axis,
+    ``ArmParams.present_distance`` in front of it, its free end pointing along ``towards`` (W,
+    horizontal: at the press arm), where it is localized in the hand and then held still."""
+    optical = X_WC[:3, 2]
+    centre = X_WC[:3, 3] + ARM.present_distance * optical
+    f = np.asarray(towards, dtype=float)
+    f = f / np.linalg.norm(f[:2]) * free_end(X_EO)  # the brick's x axis in W
+    x = np.array([f[0], f[1], 0.0])
+    R = np.column_stack([x, np.cross([0.0, 0.0, 1.0], x), [0.0, 0.0, 1.0]])
+    return se3(R, centre) @ invert(X_EO)
+
+
+def stacked_offset(X_EO_lower: np.ndarray, X_EO_upper: np.ndarray, p: InAirParams = IN_AIR):
+    """X_01: the upper brick's intended pose in the lower one's frame: on top, ``p.stack_pitches``
+    along the lower brick towards its free end, turned so that the upper hand's end lies beyond."""
+    s_low, s_up = free_end(X_EO_lower), free_end(X_EO_upper)
+    turn = rot_z(0.0) if -s_low * s_up > 0 else rot_z(np.pi)
+    return se3(turn, (s_low * p.stack_pitches * BRICK.pitch, 0.0, BRICK.height))
+
+
+def seat_pose(X_W_lower: np.ndarray, X_EO_lower, X_EO_upper, p: InAirParams = IN_AIR):
+    """X_WE of the press hand that seats the upper brick (believed in-hand pose X_EO_upper) on the
+    lower brick believed at X_W_lower (held with X_EO_lower)."""
+    return X_W_lower @ stacked_offset(X_EO_lower, X_EO_upper, p) @ invert(X_EO_upper)
+
+
+def planar_error(X_target: np.ndarray, X: np.ndarray) -> dict:
+    """{"x_mm", "y_mm", "yaw_deg"} of pose X in the frame of X_target."""
+    D = invert(X_target) @ X
+    yaw = float(np.degrees(np.arctan2(D[1, 0], D[0, 0])))
+    return {
+        "x_mm": round(D[0, 3] * 1e3, 3),
+        "y_mm": round(D[1, 3] * 1e3, 3),
+        "yaw_deg": round(yaw, 3),
+    }
+
+
+@dataclass
+class InAirRecord:
+    """What one in-air trial did: the stages it reached (``STAGES``), its outcome and, for the
+    failures, why; per arm ("hold", "press") the grasp's outcome and the in-hand errors before and
+    after Algorithm 2 (IOL configurations); ``relative_error``: the upper brick's true pose against
+    the intended one on the lower brick's true pose, with the press hand above the seat before the
+    descent (``{"x_mm", "y_mm", "yaw_deg"}`` in the lower brick's frame; ``belief_error`` the same of
+    the robot's belief against the truth); ``stack_offset_mm`` how far from the intended place a
+    clutched upper brick sits; ``final_X_WO`` the bricks' true final poses; ``timings_ms`` per stage."""
+
+    config: str
+    seed: int
+    scenario: str
+    noise: list | None = None
+    stages: list = field(default_factory=list)
+    outcome: str = "failure"
+    reason: str | None = None
+    grasp_outcomes: dict = field(default_factory=dict)
+    inhand_error_before: dict = field(default_factory=dict)
+    inhand_error_after: dict = field(default_factory=dict)
+    relative_error: dict | None = None
+    belief_error: dict | None = None
+    stack_offset_mm: float | None = None
+    final_X_WO: list = field(default_factory=list)
+    timings_ms: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+class _Stop(Exception):
+    """Ends a trial at its first failure, with the outcome and why."""
+
+    def __init__(self, outcome: str, reason: str):
+        super().__init__(reason)
+        self.outcome, self.reason = outcome, reason
+
+
+def _check_noise_pair(scenario: str, noise) -> list | None:
+    if scenario == "complete":
+        if noise is not None and any(any(n) for n in noise):
+            raise InputError("the complete scenario adds no pose noise (paper Sec. 3.2): drop it")
+        return None
+    if noise is None:
+        return None
+    if len(noise) != 2:
+        raise InputError(f"the in-air noise scenario needs one noise draw per brick, got {noise!r}")
+    return [check_noise(n) for n in noise]
+
+
+def run_inair_trial(
+    config: str,
+    seed: int,
+    scenario: str = "complete",
+    noise=None,
+    X_bar=None,
+    X_WC: np.ndarray | None = None,
+    p: InAirParams = IN_AIR,
+    on_stage=None,
+    gui: bool = False,
+) -> InAirRecord:
+    """One in-air trial of ``config`` (H, HI, S, SI: the same hand on both arms, with or without
+    in-hand localization), seeded by ``seed`` (sensor noise; in ``complete`` also the placement).
+    ``noise`` (noise scenario): two draws (x mm, y mm, theta deg), one per brick, added to the
+    believed poses ``X_bar`` (the two blocks' means of repeated localizations, as the tabletop
+    noise scenario's; the first is the hold arm's). ``on_stage(stage, world)`` is called after every
+    stage ("scene", "grasp_hold", "grasp_press", "inhand_press", "inhand_hold", "carry",
+    "contact", "insert", "release", "pull")."""
+    hand, iol = check_config(config)
+    check_scenario(scenario)
+    noise = _check_noise_pair(scenario, noise)
+    if scenario == "noise" and X_bar is None:
+        raise ValueError("the noise scenario needs the blocks' believed poses X_bar (hold, press)")
+    if p.hold_arm not in SIDES:
+        raise ValueError(f"InAirParams.hold_arm must be one of {', '.join(SIDES)}")
+    press_arm = next(s for s in SIDES if s != p.hold_arm)
+    X_WC = load_calibration() if X_WC is None else np.asarray(X_WC, dtype=float)
+    rng = np.random.default_rng(seed)
+    record = InAirRecord(config, int(seed), scenario, noise)
+    clock = time.perf_counter()
+    t0 = clock
+
+    def lap(stage, world):
+        nonlocal clock
+        record.timings_ms[stage] = round((time.perf_counter() - clock) * 1e3, 1)
+        if on_stage is not None:
+            on_stage(stage, world)
+        clock = time.perf_counter()
+
+    kwargs = dict(
+        model=process_model(),
+        client=None if gui else process_client(),
+        arms=side_arms(),
+        move_seed=int(seed),
+        gui=gui,
+    )
+    if scenario == "noise":
+        world = AssemblyWorld(hand, seed=seed, poses=noise_scene_poses(ASSEMBLY), **kwargs)
+    else:
+        world = AssemblyWorld(hand, seed=seed, n_blocks=2, **kwargs)
+    with world:
+        share_model(world)
+        lap("scene", world)
+        try:
+            _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, lap)
+        except _Stop as stop:
+            record.outcome, record.reason = stop.outcome, stop.reason
+        except ArmCollision as e:
+            record.outcome, record.reason = "arm_collision", str(e)
+        record.final_X_WO = [np.round(world.X_WO(b), 9).tolist() for b in world.blocks]
+    record.timings_ms["total"] = round((time.perf_counter() - t0) * 1e3, 1)
+    return record
+
+
+def _beliefs(world, rng, X_WC, scenario, noise, X_bar, hold_arm):
+    """(hold arm's, press arm's) believed brick poses: Algorithm 1's two detections, the one
+    nearer the hold arm's side first, or the noise scenario's X_bar perturbed."""
+    if scenario == "noise":
+        return [planar_noise(n).apply(X) if n else X for X, n in zip(X_bar, noise or [None] * 2)]
+    dets = localize_table(world, rng, X_WC)
+    if len(dets) < 2:
+        raise _Stop("failure", f"pre-grasp localization found {len(dets)} of 2 blocks")
+    two = sorted(dets, key=lambda d: -d.likelihood)[:2]
+    side = 1.0 if hold_arm == "left" else -1.0
+    two.sort(key=lambda d: -side * d.X[1, 3])
+    return [d.X for d in two]
+
+
+def _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, lap):
+    arms = {"hold": p.hold_arm, "press": press_arm}
+    beliefs = dict(
+        zip(("hold", "press"), _beliefs(world, rng, X_WC, scenario, noise, X_bar, p.hold_arm))
+    )
+    blocks = {role: nearest_block(world, X) for role, X in beliefs.items()}
+    if blocks["hold"] is blocks["press"]:
+        raise _Stop("failure", "both beliefs are of one brick")
+    grasps = {}
+    for role in ("hold", "press"):
+        with world.using(arms[role]) as arm:
+            candidates = end_grasps(world.model, world.hand_kind, p, arm.hand.params)
+            g = execute_grasp(world, blocks[role], beliefs[role], candidates)
+            record.grasp_outcomes[role] = g.outcome
+            record.inhand_error_before[role] = error_dict(g.inhand_error)
+            if g.outcome == "unreachable":
+                raise _Stop("unreachable", f"the {arms[role]} arm cannot reach its grasp")
+            if not g.grasped:
+                raise _Stop("grasp_failed", f"the {arms[role]} hand's grasp: {g.outcome}")
+            grasps[role] = g
+            # Out of the other arm's way (and the sensor's view) until its turn comes.
+            _move_q(world, arm, arm.home)
+        lap(f"grasp_{role}", world)
+    record.stages.append("grasped")
+    for role in ("hold", "press"):
+        if world.client.getContactPoints(bodyA=blocks[role].body, bodyB=world.table):
+            raise _Stop("dropped", f"the {role} brick touches the table after the lift")
+    record.stages.append("lifted")
+    X_EO = {role: grasps[role].X_EO_planned for role in grasps}
+    # In-hand localization: the press arm's brick first, at the paper's present pose; then it
+    # waits where it lifted, and the hold arm's brick is localized where it will be held.
+    towards = np.subtract(
+        world.arms[press_arm].params.mount_xyz, world.arms[p.hold_arm].params.mount_xyz
+    )
+    sigma = belief_sigma(scenario, noise and noise[0])
+    for role in ("press", "hold"):
+        with world.using(arms[role]) as arm:
+            X_WE = None
+            if role == "hold":
+                X_WE = hold_pose(X_EO["hold"], X_WC, towards)
+                if arm.ik(X_WE) is None:
+                    raise _Stop("unreachable", "the hold arm cannot reach the hold pose")
+            if iol:
+                ih = localize_grasped(
+                    world,
+                    blocks[role],
+                    X_EO[role],
+                    X_WC=X_WC,
+                    X_WE=X_WE,
+                    params=in_hand_params(world.hand_kind, sigma),
+                    belief_sigma_t_mm=sigma,
+                )
+                record.inhand_error_before[role] = error_dict(ih.error_before)
+                record.inhand_error_after[role] = error_dict(ih.error_after)
+                if ih.ok:
+                    X_EO[role] = ih.X_EO_est
+            elif X_WE is not None:
+                _move_to(world, arm, X_WE)
+            if role == "press":
+                _move_q(world, arm, arm.home)
+        lap(f"inhand_{role}", world)
+    for role in ("hold", "press"):
+        if bottom_height(world, blocks[role]) < 0.01:
+            raise _Stop("dropped", f"the {role} brick fell out of its hand")
+    # The press: the upper brick's seat from the hold arm's belief of the lower brick.
+    hold = world.arms[p.hold_arm]
+    X_W_lower = hold.end_effector_pose() @ X_EO["hold"]
+    seen = {}
+
+    def watch(stage, w):
+        if stage == "carry":
+            press = w.arms[press_arm]
+            X_up_belief = press.end_effector_pose() @ X_EO["press"]
+            X_01 = stacked_offset(X_EO["hold"], X_EO["press"], p)
+            lower, upper = w.X_WO(blocks["hold"]), w.X_WO(blocks["press"])
+            record.relative_error = planar_error(lower @ X_01, upper)
+            record.belief_error = planar_error(
+                invert(X_W_lower) @ X_up_belief, invert(lower) @ upper
+            )
+        if stage in ("carry", "insert"):
+            lap(stage, w)
+
+    def on_check():
+        if "touch" not in seen and _touching(world, blocks["hold"], blocks["press"]):
+            seen["touch"] = True
+
+    with world.using(press_arm):
+        X_WE_seat = seat_pose(X_W_lower, X_EO["hold"], X_EO["press"], p)
+        reachable, _ = press(world, X_WE_seat, ASSEMBLY, watch, on_check)
+        if not reachable:
+            raise _Stop("unreachable", "the press arm cannot reach the seat")
+    if "touch" in seen or _touching(world, blocks["hold"], blocks["press"]):
+        record.stages.append("in_contact")
+    clutched = _clutched(world, blocks["hold"], blocks["press"])
+    # Release: the hold hand opens and rises clear; then the press arm lifts the pair.
+    with world.using(p.hold_arm) as arm:
+        arm.hand.open()
+        world.wait(ASSEMBLY.press_time + 0.5)
+        _move_to(world, arm, se3(None, (0.0, 0.0, p.withdraw_height)) @ arm.end_effector_pose())
+    lap("release", world)
+    with world.using(press_arm):
+        if not lift_clear(world, X_WE_seat):
+            raise _Stop("unreachable", "the press arm cannot lift the pair")
+    lap("pull", world)
+    lower, upper = world.X_WO(blocks["hold"]), world.X_WO(blocks["press"])
+    X_01 = invert(lower) @ upper
+    intended = stacked_offset(X_EO["hold"], X_EO["press"], p)
+    offset = float(np.hypot(*(X_01[:2, 3] - intended[:2, 3]))) * 1e3
+    still = _clutched(world, blocks["hold"], blocks["press"])
+    if not clutched and not still:
+        if "in_contact" in record.stages:
+            raise _Stop("jam", "the press ended in contact without the clutch engaged")
+        raise _Stop("missed", "the bricks never touched")
+    record.stack_offset_mm = round(offset, 2)
+    studs = studs_off(offset)
+    if studs:
+        record.stages.append("clutched_off")
+        raise _Stop(f"off_by_{studs}", f"clutched {studs} stud pitch(es) from the intended place")
+    record.stages.append("clutched")
+    if not still or bottom_height(world, blocks["hold"]) < 0.01:
+        raise _Stop("released", "the pull parted the bricks")
+    record.stages.append("held")
+    record.outcome = "held"
+
+
+def _touching(world, a, b) -> bool:
+    return bool(world.client.getContactPoints(bodyA=a.body, bodyB=b.body))
+
+
+def _clutched(world, lower, upper) -> bool:
+    return any(c.engaged and {c.lower, c.upper} == {lower.body, upper.body} for c in world.clutches)
+
+
+def _move_to(world, arm, X_WE: np.ndarray) -> None:
+    """A straight-line move of ``arm``'s hand to X_WE at the near-brick speed, or ``_Stop``."""
+    line = arm.plan_line(X_WE, arm.measured_q(), step=0.02)
+    if line is None:
+        raise _Stop("unreachable", f"no straight path of the {_name(world, arm)} arm's hand")
+    world.follow(line, arm.path_times(line, ASSEMBLY.carry_speed))
+
+
+def _move_q(world, arm, q) -> None:
+    """A joint-space move of ``arm`` to the measured posture q, at the carry speed."""
+    q0 = arm.measured_q()
+    path = [q0 + s * (np.asarray(q) - q0) for s in np.linspace(0.0, 1.0, 21)]
+    world.follow(path, arm.path_times(path, ASSEMBLY.carry_speed))
+
+
+def _name(world, arm) -> str:
+    return next(n for n, a in world.arms.items() if a is arm)
