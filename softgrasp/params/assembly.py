@@ -74,24 +74,37 @@ class InAirParams:
     stacked. The geometry that sets them (docs/inair.md):
 
     - A top grasp covers the studs under the hand, so the lower brick's free studs are the ones its
-      hand leaves: each brick is grasped ``end_grasp_pitches`` stud pitches off its centre along its
-      length (its outer end), and the upper brick seats ``stack_pitches`` pitches along the lower
-      one (the two free halves overlap: 2 pitches = 2 x 2 studs).
-    - The two hands then point the same way, their axes (2 x end grasp + stack) pitches apart:
-      2 x 2 + 2 = 6 pitches = 96 mm. Two of the arm's wrist links (cylinders of
-      ``ArmParams.link_radius``) clear each other only from about 101 mm (``inair_clearance``), so
-      each grasp leans its hand ``lean_deg`` away from the other hand, about the brick's width
-      axis: the wrists part by 2 h sin(lean) at a height h above the bricks.
+      hand leaves: each brick is grasped off its centre along its length, at its outer end
+      (``end_grasp_soft``, ``end_grasp_hard``), and the upper brick seats ``stack_pitches`` pitches
+      along the lower one (the two free halves overlap: 2 pitches = 2 x 2 studs).
+    - The two hands then point the same way, their axes 2 x end grasp + stack apart: 96 mm for the
+      soft hands, 80 mm for the jaws. Two of the arm's wrist links (cylinders of
+      ``ArmParams.link_radius``) side by side clear each other only from about 101 mm, so each
+      grasp leans its hand (``lean_soft_deg``, ``lean_hard_deg``) away from the other hand, about the brick's width axis:
+      the wrists part by 2 h sin(lean) at a height h above the bricks.
     """
 
     hold_arm: str = "left"  # holds the lower brick still; the other arm presses the upper one
-    end_grasp_pitches: int = 2  # the soft hand's one finger pair, a jaw, then sits on the brick
+    # m off the brick's centre along its length. Soft: two pitches, the post on the end studs and
+    # one finger pair on the brick, its fingers (23 mm wide, 35 mm apart) 3 mm short of where the
+    # other brick begins. Hard: a jaw (16 mm wide) on the brick's last 16 mm.
+    end_grasp_soft: float = 0.032
+    end_grasp_hard: float = 0.024
     stack_pitches: int = 2
-    lean_deg: float = 8.0
+    # deg. The arms' closest links at the seat (``experiments.inair.wrist_clearance``: the nominal
+    # hold and seat poses, the best of the grasp candidates), soft / hard hands, mm:
+    # 0 deg -4 / -20 (touching), 2 deg 7 / -9, 4 deg 16 / 0, 6 deg 25 / 10, 8 deg 34 / 19.
+    # Each hand's lean is the smallest even number of degrees that leaves 15 mm, three times
+    # Rethink's +/-5 mm precision of a hand.
+    lean_soft_deg: float = 4.0
+    lean_hard_deg: float = 8.0
     # Where the lower brick is held (and localized in the hand): on the sensor's optical axis at
     # ``ArmParams.present_distance``, upright, its free end towards the press arm.
     # How far the hold hand rises, opened, before the pull test (m).
     withdraw_height: float = 0.08
+    # The press arm comes in to the seat from this far out on its own side and above it (m), so
+    # that its carry does not sweep past the hold arm.
+    approach_offset: float = 0.08
 
 
 IN_AIR = InAirParams()

@@ -67,10 +67,10 @@ def _ry(angle: float) -> np.ndarray:
 
 def end_grasps(model, hand: str, p: InAirParams = IN_AIR, hand_params=None) -> list[np.ndarray]:
     """Grasps X_EO of ``model`` by either end: the tabletop top grasps (``grasp.grasp_poses``) slid
-    ``p.end_grasp_pitches`` along the brick's length and leaned ``p.lean_deg`` outwards (the hand's
+    ``p.end_grasp_soft`` or ``p.end_grasp_hard`` along the brick's length and leaned (``p.lean_soft_deg``, ``p.lean_hard_deg``) outwards (the hand's
     top away from the brick's free end) about the width axis through the brick's centre line."""
-    slide = p.end_grasp_pitches * BRICK.pitch
-    lean = np.radians(p.lean_deg)
+    slide = p.end_grasp_soft if hand == "soft" else p.end_grasp_hard
+    lean = np.radians(p.lean_soft_deg if hand == "soft" else p.lean_hard_deg)
     out = []
     for X_EO in grasp_poses(model, hand, hand_params=hand_params):
         X_OE = invert(X_EO)
@@ -111,13 +111,19 @@ def seat_pose(X_W_lower: np.ndarray, X_EO_lower, X_EO_upper, p: InAirParams = IN
     return X_W_lower @ stacked_offset(X_EO_lower, X_EO_upper, p) @ invert(X_EO_upper)
 
 
-def planar_error(X_target: np.ndarray, X: np.ndarray) -> dict:
-    """{"x_mm", "y_mm", "yaw_deg"} of pose X in the frame of X_target."""
-    D = invert(X_target) @ X
-    yaw = float(np.degrees(np.arctan2(D[1, 0], D[0, 0])))
+def planar_error(X_target: np.ndarray, X: np.ndarray, symmetries=(np.eye(4),)) -> dict:
+    """{"x_mm", "y_mm", "yaw_deg"} of pose X in the frame of X_target, of X's symmetric variants
+    (``Model.symmetries``) the one turned least from X_target."""
+    best = None
+    for S in symmetries:
+        D = invert(X_target) @ X @ S
+        yaw = float(np.degrees(np.arctan2(D[1, 0], D[0, 0])))
+        if best is None or abs(yaw) < abs(best[1]):
+            best = (D, yaw)
+    D, yaw = best
     return {
-        "x_mm": round(D[0, 3] * 1e3, 3),
-        "y_mm": round(D[1, 3] * 1e3, 3),
+        "x_mm": round(float(D[0, 3]) * 1e3, 3),
+        "y_mm": round(float(D[1, 3]) * 1e3, 3),
         "yaw_deg": round(yaw, 3),
     }
 
@@ -279,55 +285,71 @@ def _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, la
             raise _Stop("dropped", f"the {role} brick touches the table after the lift")
     record.stages.append("lifted")
     X_EO = {role: grasps[role].X_EO_planned for role in grasps}
-    # In-hand localization: the press arm's brick first, at the paper's present pose; then it
-    # waits where it lifted, and the hold arm's brick is localized where it will be held.
     towards = np.subtract(
         world.arms[press_arm].params.mount_xyz, world.arms[p.hold_arm].params.mount_xyz
     )
+    out = np.r_[towards[:2] / np.linalg.norm(towards[:2]), 0.0]
     sigma = belief_sigma(scenario, noise and noise[0])
-    for role in ("press", "hold"):
-        with world.using(arms[role]) as arm:
-            X_WE = None
-            if role == "hold":
-                X_WE = hold_pose(X_EO["hold"], X_WC, towards)
-                if arm.ik(X_WE) is None:
-                    raise _Stop("unreachable", "the hold arm cannot reach the hold pose")
-            if iol:
-                ih = localize_grasped(
-                    world,
-                    blocks[role],
-                    X_EO[role],
-                    X_WC=X_WC,
-                    X_WE=X_WE,
-                    params=in_hand_params(world.hand_kind, sigma),
-                    belief_sigma_t_mm=sigma,
-                )
-                record.inhand_error_before[role] = error_dict(ih.error_before)
-                record.inhand_error_after[role] = error_dict(ih.error_after)
-                if ih.ok:
-                    X_EO[role] = ih.X_EO_est
-            elif X_WE is not None:
-                _move_to(world, arm, X_WE)
-            if role == "press":
-                _move_q(world, arm, arm.home)
-        lap(f"inhand_{role}", world)
+    record.inhand_error_after = {}
+
+    def localize(role: str, X_WE: np.ndarray | None) -> None:
+        """Bring ``role``'s brick before the sensor (to the hand pose X_WE; None: where the view
+        planning of ``localize_grasped`` shows most of it) and, with in-hand localization, localize
+        it there."""
+        arm = world.arm
+        if X_WE is not None and arm.ik(X_WE) is None:
+            raise _Stop("unreachable", f"the {arms[role]} arm cannot reach its in-hand pose")
+        if not iol:
+            if X_WE is not None:
+                _move_to(world, arm, X_WE, free_space=True)
+            return
+        ih = localize_grasped(
+            world,
+            blocks[role],
+            X_EO[role],
+            X_WC=X_WC,
+            X_WE=X_WE,
+            params=in_hand_params(world.hand_kind, sigma),
+            belief_sigma_t_mm=sigma,
+        )
+        record.inhand_error_before[role] = error_dict(ih.error_before)
+        record.inhand_error_after[role] = error_dict(ih.error_after)
+        if ih.ok:
+            X_EO[role] = ih.X_EO_est
+
+    # The press arm's brick first, where the view planning presents it; then it waits at home
+    # while the hold arm's brick is localized where it is then held still, on the optical axis.
+    with world.using(press_arm) as arm:
+        localize("press", None)
+        _move_q(world, arm, arm.home)
+    lap("inhand_press", world)
+    with world.using(p.hold_arm):
+        localize("hold", hold_pose(X_EO["hold"], X_WC, towards))
+    lap("inhand_hold", world)
     for role in ("hold", "press"):
         if bottom_height(world, blocks[role]) < 0.01:
             raise _Stop("dropped", f"the {role} brick fell out of its hand")
-    # The press: the upper brick's seat from the hold arm's belief of the lower brick.
-    hold = world.arms[p.hold_arm]
-    X_W_lower = hold.end_effector_pose() @ X_EO["hold"]
+    # The press: the upper brick's seat from both beliefs.
+    X_W_lower = world.arms[p.hold_arm].end_effector_pose() @ X_EO["hold"]
     seen = {}
 
+    sym = world.model.symmetries
+    X_01 = stacked_offset(X_EO["hold"], X_EO["press"], p)
+
+    def intended(X_lower_true: np.ndarray) -> np.ndarray:
+        """Where the upper brick should be on the lower brick's true pose: the plan's offset X_01
+        (in the believed lower frame) from the true pose's symmetric variant nearest the belief."""
+        S = min(sym, key=lambda S: np.linalg.norm((X_lower_true @ S)[:3, :3] - X_W_lower[:3, :3]))
+        return X_lower_true @ S @ X_01
+
     def watch(stage, w):
-        if stage == "carry":
+        if stage == "carry" and "carried" in seen:
             press = w.arms[press_arm]
             X_up_belief = press.end_effector_pose() @ X_EO["press"]
-            X_01 = stacked_offset(X_EO["hold"], X_EO["press"], p)
             lower, upper = w.X_WO(blocks["hold"]), w.X_WO(blocks["press"])
-            record.relative_error = planar_error(lower @ X_01, upper)
+            record.relative_error = planar_error(intended(lower), upper, sym)
             record.belief_error = planar_error(
-                invert(X_W_lower) @ X_up_belief, invert(lower) @ upper
+                invert(X_W_lower) @ X_up_belief, invert(lower) @ upper, sym
             )
         if stage in ("carry", "insert"):
             lap(stage, w)
@@ -336,8 +358,11 @@ def _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, la
         if "touch" not in seen and _touching(world, blocks["hold"], blocks["press"]):
             seen["touch"] = True
 
-    with world.using(press_arm):
+    with world.using(press_arm) as arm:
         X_WE_seat = seat_pose(X_W_lower, X_EO["hold"], X_EO["press"], p)
+        # In from the press arm's own side and above, so that it does not sweep past the hold arm.
+        _move_to(world, arm, se3(None, p.approach_offset * (out + [0, 0, 1.0])) @ X_WE_seat, True)
+        seen["carried"] = True
         reachable, _ = press(world, X_WE_seat, ASSEMBLY, watch, on_check)
         if not reachable:
             raise _Stop("unreachable", "the press arm cannot reach the seat")
@@ -355,9 +380,8 @@ def _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, la
             raise _Stop("unreachable", "the press arm cannot lift the pair")
     lap("pull", world)
     lower, upper = world.X_WO(blocks["hold"]), world.X_WO(blocks["press"])
-    X_01 = invert(lower) @ upper
-    intended = stacked_offset(X_EO["hold"], X_EO["press"], p)
-    offset = float(np.hypot(*(X_01[:2, 3] - intended[:2, 3]))) * 1e3
+    off = invert(intended(lower)) @ upper  # from the intended place, in the upper brick's frame
+    offset = float(np.hypot(*off[:2, 3])) * 1e3
     still = _clutched(world, blocks["hold"], blocks["press"])
     if not clutched and not still:
         if "in_contact" in record.stages:
@@ -383,8 +407,15 @@ def _clutched(world, lower, upper) -> bool:
     return any(c.engaged and {c.lower, c.upper} == {lower.body, upper.body} for c in world.clutches)
 
 
-def _move_to(world, arm, X_WE: np.ndarray) -> None:
-    """A straight-line move of ``arm``'s hand to X_WE at the near-brick speed, or ``_Stop``."""
+def _move_to(world, arm, X_WE: np.ndarray, free_space: bool = False) -> None:
+    """A straight-line move of ``arm``'s hand to X_WE at the carry speed, or (``free_space``) a
+    joint-space move to the posture IK finds for it; ``_Stop`` if out of reach."""
+    if free_space:
+        q = arm.ik(X_WE)
+        if q is None:
+            raise _Stop("unreachable", f"the {_name(world, arm)} arm cannot reach {X_WE[:3, 3]}")
+        _move_q(world, arm, q)
+        return
     line = arm.plan_line(X_WE, arm.measured_q(), step=0.02)
     if line is None:
         raise _Stop("unreachable", f"no straight path of the {_name(world, arm)} arm's hand")
