@@ -21,22 +21,6 @@
 - ``reproduce``: every experiment by name, as ``softgrasp reproduce`` runs them.
 """
 
-#: Experiments of ``softgrasp reproduce``, by name.
-NAMES = (
-    "scene",
-    "repeatability",
-    "sensor",
-    "delta",
-    "noise",
-    "complete",
-    "strips",
-    "real",
-    "summary",
-    "capture",
-    "sweep",
-    "sensitivity",
-    "budget",
-)
 #: What ``--experiment all`` (``make reproduce``) runs, in order: the paper's results, then the
 #: README's results at a glance built from them.
 ALL = (
@@ -53,3 +37,5 @@ ALL = (
 #: What ``--experiment studies`` (``make studies``) runs: beyond the paper. The sensitivity study
 #: compares with the noise and complete rows, so it runs after ``all``.
 STUDIES = ("capture", "sweep", "sensitivity", "budget")
+#: Experiments of ``softgrasp reproduce``, by name: the paper's, then the studies.
+NAMES = ALL + STUDIES
