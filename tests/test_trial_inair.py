@@ -139,3 +139,40 @@ def test_bad_input_is_named():
         run_inair_trial("S", 0, "noise", noise=[(1, 2, 3)], X_bar=mean_poses())
     with pytest.raises(Exception, match="hold_arm"):
         run_inair_trial("S", 0, "complete", p=replace(IN_AIR, hold_arm="middle"))
+
+
+def test_the_study_draws_two_noises_per_trial_and_tables_every_stage(tmp_path):
+    from softgrasp.experiments import inair
+
+    specs = inair.inair_specs(3, ["S", "SI"])
+    assert len(specs) == 2 * 2 * 3
+    noise = [s for s in specs if s.experiment == "inair_noise"]
+    assert all(s.noise is not None and len(s.extra) == 3 for s in noise)
+    assert noise[0].noise != tuple(v for _, v in noise[0].extra)  # one draw per brick
+    assert inair.noise_pairs(3) == inair.noise_pairs(3)  # seeded
+    results = inair.results_file(tmp_path / "inair.csv")
+    assert set(inair.MEASURED) <= set(results.columns)
+
+    def row(scenario, config, outcome, stages):
+        return {
+            "experiment": scenario,
+            "config": config,
+            "outcome": outcome,
+            "grasped": int("grasped" in stages),
+            **{f"reached_{s}": int(s in stages) for s in STAGES[1:]},
+            **{
+                f"{kind}_{k}": 1.0
+                for kind in ("relative", "belief")
+                for k in ("x_mm", "y_mm", "yaw_deg")
+            },
+        }
+
+    rows = [
+        row("inair_complete", "SI", "held", list(STAGES)),
+        row("inair_complete", "SI", "jam", ["grasped", "lifted", "in_contact"]),
+    ]
+    text = inair.inair_table(rows)
+    line = next(ln for ln in text.splitlines() if "| SI |" in ln)
+    cells = [c.strip() for c in line.split("|")[1:-1]]
+    assert cells[2] == "2" and cells[3].startswith("100%") and cells[7].startswith("50%")
+    assert "jam 1" in line and "1.0 / 1.0 mm, 1.0 deg (2)" in line

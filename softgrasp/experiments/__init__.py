@@ -13,6 +13,7 @@
   every configuration with the arm's least-known error parameters at the ends of their ranges;
 - ``error_budget``: the complete system's placement error at the press, by source;
 - ``capture_map``: which misalignments each hand still inserts, its in-hand pose known exactly;
+- ``inair``: dual-arm assembly in the air (the paper's future work), table 3;
 - ``runner``: resumable, parallel, deterministic execution into CSV rows;
 - ``tables``, ``scoring``: Markdown summaries (outcome classes, rates, Wilson intervals and the
   paper's own numbers: ``softgrasp.results``), and scoring estimates against simulator truth;
@@ -36,6 +37,6 @@ ALL = (
 )
 #: What ``--experiment studies`` (``make studies``) runs: beyond the paper. The sensitivity study
 #: compares with the noise and complete rows, so it runs after ``all``.
-STUDIES = ("capture", "sweep", "sensitivity", "budget")
+STUDIES = ("capture", "sweep", "sensitivity", "budget", "inair")
 #: Experiments of ``softgrasp reproduce``, by name: the paper's, then the studies.
 NAMES = ALL + STUDIES

@@ -33,6 +33,7 @@ TRIAL_ENTRY_MODULES = (
     "softgrasp.experiments.sensitivity",
     "softgrasp.experiments.repeatability",
     "softgrasp.experiments.error_budget",
+    "softgrasp.experiments.inair",
 )
 #: Data files (relative to ``data/``; folders mean every file in them) that trials read.
 TRIAL_DATA = ("calibration.json", "classifiers")

@@ -25,6 +25,8 @@ from .assembly import load_rows, run_experiment
 from .capture_map import capture_summary, run_capture_map
 from .delta_study import delta_study, delta_study_path, delta_table
 from .error_budget import budget_table, capture_tolerance, run_error_budget
+from .inair import TRIALS as INAIR_TRIALS
+from .inair import inair_table, run_inair
 from .plane_residuals import sensor_study
 from .repeatability import mean_poses, mean_poses_path
 from .sensitivity import (
@@ -207,6 +209,26 @@ def budget(out: Path, options=None, **_) -> list[Path]:
     return [results_dir() / "error_budget.json", fig]
 
 
+def inair(out: Path, options=None, **_) -> list[Path]:
+    """Beyond the paper: dual-arm assembly in the air (``data/results/inair.csv``), table 3 every
+    stage's rate (``data/results/table3.md``)."""
+    results = run_inair(
+        trials=getattr(options, "trials", None) or INAIR_TRIALS,
+        configs=_configs(options),
+        workers=getattr(options, "workers", 1),
+        scheduler=getattr(options, "scheduler", None),
+    )
+    text = inair_table(results.rows)
+    print("inair: the stages each configuration reached, in the air\n" + text)
+    table = results_dir() / "table3.md"
+    table.write_text(
+        "# Table 3: dual-arm assembly in the air, stages reached (ours [95% Wilson CI])\n\n"
+        + text
+        + "\n"
+    )
+    return [results.path, table]
+
+
 def real(out: Path, options=None, **_) -> list[Path]:
     """Algorithm 1 on the real calibration set (``data/real/``): ``data/results/real_set.json`` and
     ``figures/real_set_precision_recall.png`` (see ``experiments.real_set``)."""
@@ -244,6 +266,7 @@ EXPERIMENTS = {
     "real": real,
     "summary": summary,
     "capture": capture,
+    "inair": inair,
     "sweep": sweep,
     "sensitivity": sensitivity,
     "budget": budget,

@@ -142,15 +142,23 @@ def _format(value) -> str:
 
 class ResultsFile:
     """The rows of one CSV results file; ``add`` writes the file atomically. ``extra`` names the
-    experiment's own columns (see ``columns_with``); a file with other columns is refused.
+    experiment's own columns (see ``columns_with``), ``measured`` those its trials' records add; a
+    file with other columns is refused.
     ``rows`` holds every stored row; those whose ``version`` is not ``current`` (default: this
     checkout's ``provenance()``) are stale: ``done`` leaves them out, so they run again, and
     ``add`` replaces them."""
 
-    def __init__(self, path: str | Path, extra: Iterable[str] = (), current: str | None = None):
+    def __init__(
+        self,
+        path: str | Path,
+        extra: Iterable[str] = (),
+        current: str | None = None,
+        measured: Iterable[str] = (),
+    ):
         self.path = Path(path)
         self.extra = tuple(extra)
-        self.columns = columns_with(self.extra)
+        self.measured = tuple(measured)  # numbers the trial's record adds (its ``csv_fields``)
+        self.columns = columns_with(self.extra + self.measured)
         self.current = provenance() if current is None else current
         self.rows: list[dict] = self._load()
 

@@ -23,6 +23,7 @@ Poses are 4x4 world-frame (W) matrices, metres; O is a brick's frame, E a hand's
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import asdict, dataclass, field
 
@@ -45,6 +46,8 @@ from .world import AssemblyWorld, nearest_block, noise_scene_poses, process_mode
 
 #: The stages of an in-air trial, in the order a trial reaches them.
 STAGES = ("grasped", "lifted", "in_contact", "clutched", "held")
+#: The components of a planar error (``planar_error``).
+PLANAR = ("x_mm", "y_mm", "yaw_deg")
 #: Outcomes of an in-air trial ("off_by_N" for any N >= 1).
 OUTCOMES = (
     "held",
@@ -156,6 +159,40 @@ class InAirRecord:
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+    def csv_fields(self) -> dict:
+        """The record's columns of a results row (``experiments.runner``; the in-air columns are
+        ``experiments.inair.MEASURED``): grasped = both grasped,
+        assembled = held; the in-hand errors are the press arm's, ``hold_*`` the hold arm's."""
+
+        def err(role: str, when: dict, unit: str) -> float:
+            e = when.get(role)
+            return math.nan if e is None else float(e[unit])
+
+        def planar(e: dict | None, key: str) -> float:
+            return math.nan if e is None else float(e[key])
+
+        reached = set(self.stages)
+        return {
+            "outcome": self.outcome,
+            "grasped": int("grasped" in reached),
+            "assembled": int(self.outcome == "held"),
+            "inhand_before_mm": err("press", self.inhand_error_before, "mm"),
+            "inhand_before_deg": err("press", self.inhand_error_before, "deg"),
+            "inhand_after_mm": err("press", self.inhand_error_after, "mm"),
+            "inhand_after_deg": err("press", self.inhand_error_after, "deg"),
+            "finger_mask_iou": math.nan,
+            "carry_drift_mm": math.nan,
+            "carry_drift_deg": math.nan,
+            "contact_yield_mm": math.nan,
+            "contact_yield_deg": math.nan,
+            "lower_moved_mm": math.nan,
+            **{f"reached_{s}": int(s in reached) for s in STAGES[1:]},
+            "hold_inhand_after_mm": err("hold", self.inhand_error_after, "mm"),
+            "hold_inhand_after_deg": err("hold", self.inhand_error_after, "deg"),
+            **{f"relative_{k}": planar(self.relative_error, k) for k in PLANAR},
+            **{f"belief_{k}": planar(self.belief_error, k) for k in PLANAR},
+        }
 
 
 class _Stop(Exception):
@@ -336,11 +373,17 @@ def _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, la
     sym = world.model.symmetries
     X_01 = stacked_offset(X_EO["hold"], X_EO["press"], p)
 
+    def as_believed(X_lower_true: np.ndarray) -> np.ndarray:
+        """The lower brick's true pose in the symmetric variant nearest the belief's frame."""
+        return min(
+            (X_lower_true @ S for S in sym),
+            key=lambda X: np.linalg.norm(X[:3, :3] - X_W_lower[:3, :3]),
+        )
+
     def intended(X_lower_true: np.ndarray) -> np.ndarray:
         """Where the upper brick should be on the lower brick's true pose: the plan's offset X_01
-        (in the believed lower frame) from the true pose's symmetric variant nearest the belief."""
-        S = min(sym, key=lambda S: np.linalg.norm((X_lower_true @ S)[:3, :3] - X_W_lower[:3, :3]))
-        return X_lower_true @ S @ X_01
+        (in the believed lower frame) from the true pose's variant nearest the belief."""
+        return as_believed(X_lower_true) @ X_01
 
     def watch(stage, w):
         if stage == "carry" and "carried" in seen:
@@ -349,7 +392,7 @@ def _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, la
             lower, upper = w.X_WO(blocks["hold"]), w.X_WO(blocks["press"])
             record.relative_error = planar_error(intended(lower), upper, sym)
             record.belief_error = planar_error(
-                invert(X_W_lower) @ X_up_belief, invert(lower) @ upper, sym
+                invert(X_W_lower) @ X_up_belief, invert(as_believed(lower)) @ upper, sym
             )
         if stage in ("carry", "insert"):
             lap(stage, w)

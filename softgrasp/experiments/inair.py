@@ -1,0 +1,140 @@
+"""Beyond the paper: dual-arm assembly in the air (``trial.inair``), as a study of its own (table 3).
+
+Each configuration (the same hand on both arms, with or without in-hand localization) runs the
+in-air trial in two scenarios like the tabletop ones: ``inair_noise`` (the Table 1 pose noise on
+both grasps: the noise scene's two blocks at their mean poses X_bar, each perturbed by its own
+Eq. 1-2 draw; the hold arm's brick's draw in the spec's noise, the press arm's in its extra
+columns) and ``inair_complete`` (Algorithm 1 on one frame of a random scene). Rows go to
+``data/results/inair.csv`` through the resumable runner; ``inair_table`` is table 3, every stage's
+rate with its Wilson interval, beside Table 2.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..configs import CONFIGS
+from ..params import ASSEMBLY
+from ..paths import results_dir
+from ..results.stats import wilson
+from ..trial.inair import PLANAR, STAGES, run_inair_trial
+from .repeatability import mean_poses
+from .runner import ResultsFile, TrialSpec, run_trials
+
+INAIR_FILE = "inair.csv"
+SCENARIOS = ("inair_noise", "inair_complete")
+TRIALS = 100
+#: The study's own columns: the press brick's noise draw (the spec's), then what each trial
+#: measured (its record's): the stages reached after the grasps, the hold arm's in-hand error and
+#: the relative pose errors before the press.
+EXTRA = ("press_noise_x_mm", "press_noise_y_mm", "press_noise_theta_deg")
+MEASURED = (
+    tuple(f"reached_{s}" for s in STAGES[1:])
+    + ("hold_inhand_after_mm", "hold_inhand_after_deg")
+    + tuple(f"relative_{k}" for k in PLANAR)
+    + tuple(f"belief_{k}" for k in PLANAR)
+)
+#: The noise series of the in-air noise scenario: its own generator, two draws per trial.
+NOISE_STREAM = 31
+
+
+def noise_pairs(n: int, p=ASSEMBLY) -> list[tuple[tuple[float, float, float], ...]]:
+    """``n`` pairs of Eq. 1-2 draws (x mm, y mm, theta deg) at the paper's sigma_t, sigma_r: the
+    hold brick's and the press brick's, seeded by ``p.noise_seed`` and ``NOISE_STREAM``."""
+    rng = np.random.default_rng([NOISE_STREAM, p.noise_seed])
+    sigma = np.array([p.noise_sigma_t_mm, p.noise_sigma_t_mm, p.noise_sigma_r_deg])
+    draws = np.round(rng.normal(0.0, 1.0, size=(n, 2, 3)) * sigma, 4)
+    return [tuple(tuple(float(v) for v in d) for d in pair) for pair in draws]
+
+
+def inair_specs(trials: int = TRIALS, configs=None, scenarios=SCENARIOS) -> list[TrialSpec]:
+    """The study's trials: every configuration in each scenario, ``trials`` each (seeds 0..)."""
+    configs = tuple(CONFIGS) if configs is None else tuple(configs)
+    specs = []
+    pairs = noise_pairs(trials)
+    for scenario in scenarios:
+        for config in configs:
+            for i in range(trials):
+                hold, press = pairs[i] if scenario == "inair_noise" else ((0.0,) * 3,) * 2
+                extra = tuple(zip(EXTRA, press))
+                noise = hold if scenario == "inair_noise" else None
+                specs.append(TrialSpec(scenario, config, i, i, noise, extra))
+    return specs
+
+
+def inair_spec_trial(spec: TrialSpec):
+    """The in-air trial of a spec (its record, which ``runner`` writes as a row)."""
+    if spec.experiment == "inair_noise":
+        press = tuple(v for _, v in spec.extra)
+        return run_inair_trial(
+            spec.config, spec.seed, "noise", noise=[spec.noise, press], X_bar=mean_poses()
+        )
+    return run_inair_trial(spec.config, spec.seed, "complete")
+
+
+def results_file(path: Path | None = None) -> ResultsFile:
+    path = results_dir() / INAIR_FILE if path is None else path
+    return ResultsFile(path, extra=EXTRA, measured=MEASURED)
+
+
+def run_inair(trials: int = TRIALS, configs=None, workers: int = 1, path=None, scheduler=None):
+    """Run (or resume) the study into ``data/results/inair.csv``; returns its ``ResultsFile``."""
+    results = results_file(path)
+    run_trials(
+        inair_specs(trials, configs),
+        inair_spec_trial,
+        results,
+        workers=workers,
+        scheduler=scheduler,
+    )
+    return results
+
+
+def inair_table(rows: list[dict]) -> str:
+    """Table 3: per scenario and configuration, the share of trials that reached each stage
+    (ours [95% Wilson CI]), the failures by outcome, and the relative pose error before the press
+    (RMS of the truth against the intended place; and of the belief against the truth)."""
+    head = ["scenario", "config", "n"] + list(STAGES) + ["failures", "relative RMS", "belief RMS"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for scenario in SCENARIOS:
+        for config in CONFIGS:
+            rs = [r for r in rows if r["experiment"] == scenario and r["config"] == config]
+            if not rs:
+                continue
+            n = len(rs)
+            cells = []
+            for stage in STAGES:
+                k = sum(_reached(r, stage) for r in rs)
+                w = wilson(k, n)
+                cells.append(f"{100 * w.value:.0f}% [{100 * w.low:.0f}, {100 * w.high:.0f}]")
+            fails = {}
+            for r in rs:
+                if r["outcome"] != "held":
+                    fails[r["outcome"]] = fails.get(r["outcome"], 0) + 1
+            failures = ", ".join(f"{k} {v}" for k, v in sorted(fails.items())) or "-"
+            lines.append(
+                f"| {scenario} | {config} | {n} | "
+                + " | ".join(cells)
+                + f" | {failures} | {_rms(rs, 'relative')} | {_rms(rs, 'belief')} |"
+            )
+    return "\n".join(lines)
+
+
+def _reached(row: dict, stage: str) -> bool:
+    return bool(row["grasped"]) if stage == "grasped" else bool(row[f"reached_{stage}"])
+
+
+def _rms(rows: list[dict], kind: str) -> str:
+    """'x / y mm, yaw deg' RMS over the rows that measured it."""
+    vals = [
+        [r[f"{kind}_{k}"] for k in PLANAR]
+        for r in rows
+        if not any(math.isnan(r[f"{kind}_{k}"]) for k in PLANAR)
+    ]
+    if not vals:
+        return "-"
+    x, y, yaw = np.sqrt(np.mean(np.square(vals), axis=0))
+    return f"{x:.1f} / {y:.1f} mm, {yaw:.1f} deg ({len(vals)})"
