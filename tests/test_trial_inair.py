@@ -88,6 +88,10 @@ def test_the_seat_puts_the_upper_brick_two_pitches_along_on_top_whichever_symmet
     # The free end points at the press arm (-y), the brick upright.
     free_W = X_W_low[:3, :3] @ [free_end(X_EO_low), 0.0, 0.0]
     np.testing.assert_allclose(free_W, [0.0, -1.0, 0.0], atol=1e-9)
+    # Turned towards the sensor (at smaller x than the hold point), its end face in view.
+    X_turned = hold_pose(X_EO_low, X_WC, np.array([0.0, -1.0, 0.0]), turn_deg=45.0) @ X_EO_low
+    free_turned = X_turned[:3, :3] @ [free_end(X_EO_low), 0.0, 0.0]
+    np.testing.assert_allclose(free_turned, [-np.sqrt(0.5), -np.sqrt(0.5), 0.0], atol=1e-9)
     X_WE_seat = seat_pose(X_W_low, X_EO_low, X_EO_up)
     X_W_up = X_WE_seat @ X_EO_up
     X_01 = invert(X_W_low) @ X_W_up

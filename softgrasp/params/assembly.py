@@ -100,6 +100,12 @@ class InAirParams:
     lean_hard_deg: float = 8.0
     # Where the lower brick is held (and localized in the hand): on the sensor's optical axis at
     # ``ArmParams.present_distance``, upright, its free end towards the press arm.
+    # deg: the lower brick's free end turned from the press arm towards the sensor where it is held
+    # and localized, so that the sensor sees its free end face: the free half's studs repeat every
+    # pitch, and seen side-on Algorithm 2 slid the estimate a whole pitch (SI, seeds 10-12 of the
+    # complete scenario: 15.4, 15.5, 0.6 mm off at 0 deg; 0.28, 0.17, 0.32 mm at 45 deg). At 80 deg
+    # the press arm no longer reaches the seat.
+    hold_turn_deg: float = 45.0
     # How far the hold hand rises, opened, before the pull test (m).
     withdraw_height: float = 0.08
     # The press arm comes in to the seat from this far out on its own side and above it (m), so

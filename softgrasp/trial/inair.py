@@ -87,15 +87,21 @@ def free_end(X_EO: np.ndarray) -> float:
     return 1.0 if invert(X_EO)[0, 3] < 0 else -1.0
 
 
-def hold_pose(X_EO: np.ndarray, X_WC: np.ndarray, towards: np.ndarray) -> np.ndarray:
+def hold_pose(
+    X_EO: np.ndarray, X_WC: np.ndarray, towards: np.ndarray, turn_deg: float = 0.0
+) -> np.ndarray:
     """X_WE holding the lower brick (planned grasp X_EO) upright on the sensor's optical axis,
     ``ArmParams.present_distance`` in front of it, its free end pointing along ``towards`` (W,
-    horizontal: at the press arm), where it is localized in the hand and then held still."""
+    horizontal: at the press arm) turned ``turn_deg`` towards the sensor, where it is localized in
+    the hand and then held still."""
     optical = X_WC[:3, 2]
     centre = X_WC[:3, 3] + ARM.present_distance * optical
-    f = np.asarray(towards, dtype=float)
-    f = f / np.linalg.norm(f[:2]) * free_end(X_EO)  # the brick's x axis in W
-    x = np.array([f[0], f[1], 0.0])
+    f = np.array([towards[0], towards[1], 0.0], dtype=float)
+    f /= np.linalg.norm(f)
+    to_sensor = X_WC[:3, 3] - centre
+    side = np.sign(np.cross(f, to_sensor)[2]) or 1.0  # turn f about z towards the sensor
+    f = rot_z(side * np.radians(turn_deg)) @ f
+    x = f * free_end(X_EO)  # the brick's x axis in W
     R = np.column_stack([x, np.cross([0.0, 0.0, 1.0], x), [0.0, 0.0, 1.0]])
     return se3(R, centre) @ invert(X_EO)
 
@@ -361,7 +367,7 @@ def _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, la
         _move_q(world, arm, arm.home)
     lap("inhand_press", world)
     with world.using(p.hold_arm):
-        localize("hold", hold_pose(X_EO["hold"], X_WC, towards))
+        localize("hold", hold_pose(X_EO["hold"], X_WC, towards, p.hold_turn_deg))
     lap("inhand_hold", world)
     for role in ("hold", "press"):
         if bottom_height(world, blocks[role]) < 0.01:
