@@ -66,3 +66,51 @@ class AssemblyParams:
 
 
 ASSEMBLY = AssemblyParams()
+
+
+@dataclass(frozen=True)
+class InAirParams:
+    """Dual-arm assembly in the air (``trial.inair``): how the two bricks are grasped, held and
+    stacked. The geometry that sets them (docs/inair.md):
+
+    - A top grasp covers the studs under the hand, so the lower brick's free studs are the ones its
+      hand leaves: each brick is grasped off its centre along its length, at its outer end
+      (``end_grasp_soft``, ``end_grasp_hard``), and the upper brick seats ``stack_pitches`` pitches
+      along the lower one (the two free halves overlap: 2 pitches = 2 x 2 studs).
+    - The two hands then point the same way, their axes 2 x end grasp + stack apart: 96 mm for the
+      soft hands, 80 mm for the jaws. Two of the arm's wrist links (cylinders of
+      ``ArmParams.link_radius``) side by side clear each other only from about 101 mm, so each
+      grasp leans its hand (``lean_soft_deg``, ``lean_hard_deg``) away from the other hand, about the brick's width axis:
+      the wrists part by 2 h sin(lean) at a height h above the bricks.
+    """
+
+    hold_arm: str = "left"  # holds the lower brick still; the other arm presses the upper one
+    # m off the brick's centre along its length. Soft: two pitches, the post on the end studs and
+    # one finger pair on the brick, its fingers (23 mm wide, 35 mm apart) 3 mm short of where the
+    # other brick begins. Hard: a jaw (16 mm wide) on the brick's last 16 mm.
+    end_grasp_soft: float = 0.032
+    end_grasp_hard: float = 0.024
+    stack_pitches: int = 2
+    # deg. The arms' closest links at the seat (``experiments.inair.wrist_clearance``: the nominal
+    # hold and seat poses, the best of the grasp candidates), soft / hard hands, mm:
+    # 0 deg -4 / -20 (touching), 2 deg 7 / -9, 4 deg 16 / 0, 6 deg 25 / 10, 8 deg 34 / 19.
+    # Each hand's lean is the smallest even number of degrees that leaves 15 mm, three times
+    # Rethink's +/-5 mm precision of a hand.
+    lean_soft_deg: float = 4.0
+    lean_hard_deg: float = 8.0
+    # Where the lower brick is held (and localized in the hand): on the sensor's optical axis at
+    # ``ArmParams.present_distance``, upright, its free end towards the press arm.
+    # deg: the lower brick's free end turned from the press arm towards the sensor where it is held
+    # and localized, so that the sensor sees its free end face: the free half's studs repeat every
+    # pitch, and seen side-on Algorithm 2 slid the estimate a whole pitch (SI, seeds 10-12 of the
+    # complete scenario: 15.4, 15.5, 0.6 mm off at 0 deg; 0.28, 0.17, 0.32 mm at 45 deg). At 80 deg
+    # the press arm no longer reaches the seat.
+    hold_turn_deg: float = 45.0
+    # How far the hold hand rises, opened, before the pull test (m).
+    withdraw_height: float = 0.08
+    # The press arm comes in to the seat from this far out on its own side and above it (m), so
+    # that its carry does not sweep past the hold arm.
+    approach_offset: float = 0.08
+
+
+IN_AIR = InAirParams()
