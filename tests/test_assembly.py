@@ -277,6 +277,6 @@ def test_all_is_the_papers_results_and_the_studies_the_rest():
     from softgrasp.experiments.reproduce import EXPERIMENTS
 
     assert {"noise", "complete", "repeatability", "delta"} <= set(ALL)
-    assert set(STUDIES) == {"sweep", "sensitivity", "capture", "budget"}
+    assert set(STUDIES) == {"sweep", "sensitivity", "capture", "budget", "inair"}
     assert not set(ALL) & set(STUDIES)
     assert set(ALL) | set(STUDIES) == set(NAMES) == set(EXPERIMENTS)
