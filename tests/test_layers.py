@@ -113,16 +113,24 @@ def test_layers_import_only_downwards():
     assert not bad, "imports that run up the layers:\n" + "\n".join(bad)
 
 
+#: The one params module imported from itself: the in-air study's numbers, which the tabletop
+#: results' fingerprint must not cover (``params/inair.py``).
+PARAMS_OWN_PATH = {"params.inair"}
+
+
 def test_params_has_one_import_path():
-    """The params package's submodules are for reading: every importer takes ``softgrasp.params``."""
+    """The params package's submodules are for reading: every importer takes ``softgrasp.params``
+    (but for ``PARAMS_OWN_PATH``, which ``softgrasp.params`` does not import)."""
     modules = module_names(ROOT)
     bad = [
         f"{path.relative_to(ROOT)}:{line}: {target}"
         for name, path in modules.items()
         if _top(name) != "params"
         for line, target in imported(name, path, modules)
-        if target.startswith("params.")
+        if target.startswith("params.") and target not in PARAMS_OWN_PATH
     ]
+    own = [t for _, t in imported("params", ROOT / "params" / "__init__.py", modules)]
+    assert not set(own) & PARAMS_OWN_PATH, "softgrasp.params must not import params.inair"
     assert not bad, "import params, not its submodules:\n" + "\n".join(bad)
 
 

@@ -9,7 +9,8 @@ import pytest
 from softgrasp.calibration import load_calibration
 from softgrasp.experiments.repeatability import mean_poses
 from softgrasp.geometry import invert, rot_z, se3
-from softgrasp.params import BRICK, IN_AIR, TORSO
+from softgrasp.params import BRICK
+from softgrasp.params.inair import IN_AIR, TORSO
 from softgrasp.sim.dual_arm import flange_xyz, side_arms
 from softgrasp.sim.robot_world import ArmCollision
 from softgrasp.trial.inair import (

@@ -21,10 +21,14 @@ from ..params import ASSEMBLY
 from ..paths import results_dir
 from ..results.stats import wilson
 from ..trial.inair import PLANAR, STAGES, run_inair_trial
+from .provenance import provenance
 from .repeatability import mean_poses
 from .runner import ResultsFile, TrialSpec, run_trials
 
 INAIR_FILE = "inair.csv"
+#: Where the study's trials start: its rows' provenance covers this module's import closure (the
+#: in-air trial and the tabletop stages it is built from), not the tabletop experiments'.
+ENTRIES = ("softgrasp.experiments.inair",)
 SCENARIOS = ("inair_noise", "inair_complete")
 TRIALS = 100
 #: The study's own columns: the press brick's noise draw (the spec's), then what each trial
@@ -77,7 +81,7 @@ def inair_spec_trial(spec: TrialSpec):
 
 def results_file(path: Path | None = None) -> ResultsFile:
     path = results_dir() / INAIR_FILE if path is None else path
-    return ResultsFile(path, extra=EXTRA, measured=MEASURED)
+    return ResultsFile(path, extra=EXTRA, current=provenance(ENTRIES), measured=MEASURED)
 
 
 def run_inair(trials: int = TRIALS, configs=None, workers: int = 1, path=None, scheduler=None):

@@ -33,7 +33,6 @@ TRIAL_ENTRY_MODULES = (
     "softgrasp.experiments.sensitivity",
     "softgrasp.experiments.repeatability",
     "softgrasp.experiments.error_budget",
-    "softgrasp.experiments.inair",
 )
 #: Data files (relative to ``data/``; folders mean every file in them) that trials read.
 TRIAL_DATA = ("calibration.json", "classifiers")
@@ -133,12 +132,12 @@ def _data_files(root: Path) -> list[Path]:
     return files
 
 
-@functools.lru_cache(maxsize=1)
-def fingerprint() -> str:
-    """12 hex digits of SHA-256 over the trial code (``code_text`` of ``trial_modules``) and the
-    trial data files (``TRIAL_DATA``)."""
+@functools.lru_cache(maxsize=4)
+def fingerprint(entries: tuple[str, ...] = TRIAL_ENTRY_MODULES) -> str:
+    """12 hex digits of SHA-256 over the trial code (``code_text`` of ``trial_modules`` of
+    ``entries``, default the tabletop experiments') and the trial data files (``TRIAL_DATA``)."""
     h = hashlib.sha256()
-    for name in trial_modules():
+    for name in trial_modules(entries):
         h.update(name.encode() + b"\0" + code_text(_module_path(name).read_text()).encode() + b"\0")
     root = data_dir()
     for path in _data_files(root):
@@ -146,6 +145,8 @@ def fingerprint() -> str:
     return h.hexdigest()[:12]
 
 
-def provenance() -> str:
-    """This checkout's provenance, ``VERSION+FINGERPRINT``: what a results row records."""
-    return f"{__version__}+{fingerprint()}"
+def provenance(entries: tuple[str, ...] = TRIAL_ENTRY_MODULES) -> str:
+    """This checkout's provenance, ``VERSION+FINGERPRINT``: what a results row records. A study
+    whose trials start elsewhere (the in-air one) passes its own ``entries``, so that its code is
+    covered and the tabletop results' fingerprint is not."""
+    return f"{__version__}+{fingerprint(tuple(entries))}"

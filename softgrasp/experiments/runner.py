@@ -101,8 +101,11 @@ def columns_with(extra: Iterable[str] = ()) -> tuple[str, ...]:
     return COLUMNS[:i] + extra + COLUMNS[i:]
 
 
-def row_from_result(spec: TrialSpec, record: TrialRecord, time_ms: float) -> dict:
-    """A results row: the spec's columns, the record's (``TrialRecord.csv_fields``) and the time."""
+def row_from_result(
+    spec: TrialSpec, record: TrialRecord, time_ms: float, version: str | None = None
+) -> dict:
+    """A results row: the spec's columns, the record's (``TrialRecord.csv_fields``), the time and
+    the provenance ``version`` (default this checkout's, ``provenance()``)."""
     nx, ny, nt = spec.noise if spec.noise is not None else (0.0, 0.0, 0.0)
     return {
         "experiment": spec.experiment,
@@ -114,7 +117,7 @@ def row_from_result(spec: TrialSpec, record: TrialRecord, time_ms: float) -> dic
         "noise_theta_deg": float(nt),
         **record.csv_fields(),
         "time_ms": float(time_ms),
-        "version": provenance(),
+        "version": provenance() if version is None else version,
         **{k: float(v) for k, v in spec.extra},
     }
 
@@ -355,7 +358,7 @@ def run_trials(
 
     def record(done_unit):
         for spec, result, ms in done_unit:
-            row = row_from_result(spec, result, ms)
+            row = row_from_result(spec, result, ms, results.current)
             results.add(row)
             added.append(row)
             bar.update(1)

@@ -18,11 +18,12 @@ subsystem, for reading:
 - ``soft_hand``: the soft hand;
 - ``gripper``: the hard hand, Baxter's electric parallel gripper;
 - ``grasp``: the grasp sequence and the belief noise the hands' grasp spreads are measured at;
-- ``assembly``: the insertion and the paper's experiments' set-up.
+- ``assembly``: the insertion and the paper's experiments' set-up;
+- ``inair`` (imported from there, not from here): the dual-arm scene and the in-air assembly.
 """
 
-from .arm import ARM, SIDES, TORSO, ArmParams, TorsoParams
-from .assembly import ASSEMBLY, IN_AIR, AssemblyParams, InAirParams
+from .arm import ARM, ArmParams
+from .assembly import ASSEMBLY, AssemblyParams
 from .brick import BLOCK_COLOURS, BRICK, CLUTCH, TABLE, BrickDims, ClutchParams, TableParams
 from .grasp import GRASP, GRASP_SPREAD_LEVELS_MM, GraspParams
 from .gripper import HARD_GRIPPER, HardGripperParams
@@ -32,12 +33,7 @@ from .soft_hand import SOFT_HAND, SoftHandParams
 
 __all__ = [
     "ARM",
-    "SIDES",
-    "TORSO",
-    "TorsoParams",
     "ASSEMBLY",
-    "IN_AIR",
-    "InAirParams",
     "BLOCK_COLOURS",
     "BRICK",
     "CLUTCH",

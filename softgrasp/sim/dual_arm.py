@@ -1,7 +1,7 @@
 """Baxter's two arms on one torso: each arm's parameters, from the torso's published mounts.
 
 The single-arm scene's ``ArmParams`` (``params.ARM``) sits on the robot's centre line. The dual-arm
-scene puts two of the same arms where Baxter's torso carries them (``params.TorsoParams``), each
+scene puts two of the same arms where Baxter's torso carries them (``params.inair.TorsoParams``), each
 with its own fixed error and per-move error stream, and with a home and ready posture of its own,
 found by inverse kinematics for the same task-space postures as the single arm's mirrored to its
 side. Poses are world-frame (W) 4x4 matrices, metres; joint angles radians.
@@ -15,7 +15,8 @@ from functools import lru_cache
 import numpy as np
 
 from ..geometry import se3
-from ..params import ARM, SIDES, TORSO, ArmParams, TorsoParams
+from ..params import ARM, ArmParams
+from ..params.inair import SIDES, TORSO, TorsoParams
 from .arm import forward_kinematics, inverse_kinematics
 
 #: Task-space postures of the flange (tool length 0) of the left arm; the right arm's mirror them

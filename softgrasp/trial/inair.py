@@ -33,7 +33,8 @@ from ..calibration import load_calibration
 from ..configs import check_config, check_noise, check_scenario, planar_noise
 from ..errors import InputError
 from ..geometry import invert, rot_z, se3
-from ..params import ARM, ASSEMBLY, BRICK, IN_AIR, SIDES, InAirParams
+from ..params import ARM, ASSEMBLY, BRICK
+from ..params.inair import IN_AIR, SIDES, InAirParams
 from ..sim.dual_arm import side_arms
 from ..sim.robot_world import ArmCollision
 from ..sim.scene import process_client
