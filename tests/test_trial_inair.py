@@ -5,6 +5,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from softgrasp.calibration import load_calibration
 from softgrasp.experiments.repeatability import mean_poses
@@ -14,12 +15,13 @@ from softgrasp.params.inair import IN_AIR, TORSO
 from softgrasp.sim.dual_arm import flange_xyz, side_arms
 from softgrasp.sim.robot_world import ArmCollision
 from softgrasp.trial.inair import (
+    OFFSET_KEYS,
     OUTCOMES,
     STAGES,
     end_grasps,
     free_end,
     hold_pose,
-    planar_error,
+    pose_offset,
     run_inair_trial,
     seat_pose,
     stacked_offset,
@@ -107,15 +109,17 @@ def test_the_seat_puts_the_upper_brick_two_pitches_along_on_top_whichever_symmet
     np.testing.assert_allclose(stacked_offset(X_EO_low, X_EO_up), X_01, atol=1e-12)
 
 
-def test_planar_error_is_blind_to_the_bricks_half_turn():
+def test_pose_offset_is_blind_to_the_bricks_half_turn():
     model = process_model()
     X = se3(rot_z(0.3), (0.5, 0.1, 0.9))
     Y = X @ se3(rot_z(np.pi + np.radians(2.0)), (0.001, -0.002, 0.0))
-    e = planar_error(X, Y, model.symmetries)
+    e = pose_offset(X, Y, model.symmetries)
     assert abs(e["yaw_deg"]) == pytest.approx(2.0, abs=1e-6)
     assert abs(e["x_mm"]) == pytest.approx(1.0, abs=1e-6) and abs(e["y_mm"]) == pytest.approx(
         2.0, abs=1e-6
     )
+    tilted = Y @ se3(Rotation.from_euler("x", 1.5, degrees=True).as_matrix())
+    assert pose_offset(X, tilted, model.symmetries)["tilt_deg"] == pytest.approx(1.5, abs=1e-3)
 
 
 @pytest.mark.slow
@@ -165,11 +169,7 @@ def test_the_study_draws_two_noises_per_trial_and_tables_every_stage(tmp_path):
             "outcome": outcome,
             "grasped": int("grasped" in stages),
             **{f"reached_{s}": int(s in stages) for s in STAGES[1:]},
-            **{
-                f"{kind}_{k}": 1.0
-                for kind in ("relative", "belief")
-                for k in ("x_mm", "y_mm", "yaw_deg")
-            },
+            **{f"{kind}_{k}": 1.0 for kind in ("relative", "belief") for k in OFFSET_KEYS},
         }
 
     rows = [
@@ -180,4 +180,16 @@ def test_the_study_draws_two_noises_per_trial_and_tables_every_stage(tmp_path):
     line = next(ln for ln in text.splitlines() if "| SI |" in ln)
     cells = [c.strip() for c in line.split("|")[1:-1]]
     assert cells[2] == "2" and cells[3].startswith("100%") and cells[7].startswith("50%")
-    assert "jam 1" in line and "1.0 / 1.0 mm, 1.0 deg (2)" in line
+    assert "jam 1" in line and "1.0 / 1.0 mm, 1.0 / 1.0 deg (2)" in line
+
+
+def test_the_capture_region_is_the_tabletop_maps_grid_for_both_hands():
+    from softgrasp.experiments import inair
+    from softgrasp.experiments.capture_map import CAPTURE_MAP
+
+    specs = inair.capture_specs()
+    assert [s.noise for s in specs if s.config == "S"] == CAPTURE_MAP.offsets()
+    assert {s.config for s in specs} == set(CAPTURE_MAP.configs)
+    assert {s.experiment for s in specs} == {inair.CAPTURE} and {s.seed for s in specs} == {0}
+    with pytest.raises(Exception, match="seat_offset"):
+        run_inair_trial("S", 0, "noise", [(0, 0, 0)] * 2, mean_poses(), seat_offset=(1.0, 2.0))

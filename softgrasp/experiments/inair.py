@@ -4,7 +4,10 @@ Each configuration (the same hand on both arms, with or without in-hand localiza
 in-air trial in two scenarios like the tabletop ones: ``inair_noise`` (the Table 1 pose noise on
 both grasps: the noise scene's two blocks at their mean poses X_bar, each perturbed by its own
 Eq. 1-2 draw; the hold arm's brick's draw in the spec's noise, the press arm's in its extra
-columns) and ``inair_complete`` (Algorithm 1 on one frame of a random scene). Rows go to
+columns) and ``inair_complete`` (Algorithm 1 on one frame of a random scene). ``inair_capture``
+is the in-air press's capture region, beside the tabletop capture map (``capture_map``): the noise
+scene without noise, both in-hand poses read by an oracle, the seat moved by each offset of the
+tabletop map's grid (``CAPTURE_MAP``; the offset in the spec's noise). Rows go to
 ``data/results/inair.csv`` through the resumable runner; ``inair_table`` is table 3, every stage's
 rate with its Wilson interval, beside Table 2.
 """
@@ -20,7 +23,8 @@ from ..configs import CONFIGS
 from ..params import ASSEMBLY
 from ..paths import results_dir
 from ..results.stats import wilson
-from ..trial.inair import PLANAR, STAGES, run_inair_trial
+from ..trial.inair import OFFSET_KEYS, STAGES, run_inair_trial
+from .capture_map import CAPTURE_MAP, CaptureMapParams
 from .provenance import provenance
 from .repeatability import mean_poses
 from .runner import ResultsFile, TrialSpec, run_trials
@@ -30,6 +34,7 @@ INAIR_FILE = "inair.csv"
 #: in-air trial and the tabletop stages it is built from), not the tabletop experiments'.
 ENTRIES = ("softgrasp.experiments.inair",)
 SCENARIOS = ("inair_noise", "inair_complete")
+CAPTURE = "inair_capture"
 TRIALS = 100
 #: The study's own columns: the press brick's noise draw (the spec's), then what each trial
 #: measured (its record's): the stages reached after the grasps, the hold arm's in-hand error and
@@ -38,8 +43,8 @@ EXTRA = ("press_noise_x_mm", "press_noise_y_mm", "press_noise_theta_deg")
 MEASURED = (
     tuple(f"reached_{s}" for s in STAGES[1:])
     + ("hold_inhand_after_mm", "hold_inhand_after_deg")
-    + tuple(f"relative_{k}" for k in PLANAR)
-    + tuple(f"belief_{k}" for k in PLANAR)
+    + tuple(f"relative_{k}" for k in OFFSET_KEYS)
+    + tuple(f"belief_{k}" for k in OFFSET_KEYS)
 )
 #: The noise series of the in-air noise scenario: its own generator, two draws per trial.
 NOISE_STREAM = 31
@@ -69,8 +74,24 @@ def inair_specs(trials: int = TRIALS, configs=None, scenarios=SCENARIOS) -> list
     return specs
 
 
+def capture_specs(p: CaptureMapParams = CAPTURE_MAP) -> list[TrialSpec]:
+    """The capture region's trials: the tabletop map's hands and offsets, one trial each (seed 0,
+    the offset in the spec's noise, the press brick's noise columns zero)."""
+    extra = tuple(zip(EXTRA, (0.0,) * 3))
+    return [
+        TrialSpec(CAPTURE, c, i, 0, off, extra)
+        for c in p.configs
+        for i, off in enumerate(p.offsets())
+    ]
+
+
 def inair_spec_trial(spec: TrialSpec):
     """The in-air trial of a spec (its record, which ``runner`` writes as a row)."""
+    if spec.experiment == CAPTURE:
+        zero = (0.0, 0.0, 0.0)
+        return run_inair_trial(
+            spec.config, spec.seed, "noise", [zero, zero], mean_poses(), seat_offset=spec.noise
+        )
     if spec.experiment == "inair_noise":
         press = tuple(v for _, v in spec.extra)
         return run_inair_trial(
@@ -84,11 +105,19 @@ def results_file(path: Path | None = None) -> ResultsFile:
     return ResultsFile(path, extra=EXTRA, current=provenance(ENTRIES), measured=MEASURED)
 
 
-def run_inair(trials: int = TRIALS, configs=None, workers: int = 1, path=None, scheduler=None):
-    """Run (or resume) the study into ``data/results/inair.csv``; returns its ``ResultsFile``."""
+def run_inair(
+    trials: int = TRIALS,
+    configs=None,
+    workers: int = 1,
+    path=None,
+    scheduler=None,
+    capture: bool = True,
+):
+    """Run (or resume) the study into ``data/results/inair.csv`` (with ``capture`` the capture
+    region's trials after table 3's); returns its ``ResultsFile``."""
     results = results_file(path)
     run_trials(
-        inair_specs(trials, configs),
+        inair_specs(trials, configs) + (capture_specs() if capture else []),
         inair_spec_trial,
         results,
         workers=workers,
@@ -132,13 +161,13 @@ def _reached(row: dict, stage: str) -> bool:
 
 
 def _rms(rows: list[dict], kind: str) -> str:
-    """'x / y mm, yaw deg' RMS over the rows that measured it."""
+    """'x / y mm, yaw / tilt deg' RMS over the rows that measured it."""
     vals = [
-        [r[f"{kind}_{k}"] for k in PLANAR]
+        [r[f"{kind}_{k}"] for k in OFFSET_KEYS]
         for r in rows
-        if not any(math.isnan(r[f"{kind}_{k}"]) for k in PLANAR)
+        if not any(math.isnan(r[f"{kind}_{k}"]) for k in OFFSET_KEYS)
     ]
     if not vals:
         return "-"
-    x, y, yaw = np.sqrt(np.mean(np.square(vals), axis=0))
-    return f"{x:.1f} / {y:.1f} mm, {yaw:.1f} deg ({len(vals)})"
+    x, y, yaw, tilt = np.sqrt(np.mean(np.square(vals), axis=0))
+    return f"{x:.1f} / {y:.1f} mm, {yaw:.1f} / {tilt:.1f} deg ({len(vals)})"

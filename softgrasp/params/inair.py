@@ -99,8 +99,15 @@ class InAirParams:
     # and localized, so that the sensor sees its free end face: the free half's studs repeat every
     # pitch, and seen side-on Algorithm 2 slid the estimate a whole pitch (SI, seeds 10-12 of the
     # complete scenario: 15.4, 15.5, 0.6 mm off at 0 deg; 0.28, 0.17, 0.32 mm at 45 deg). At 80 deg
-    # the press arm no longer reaches the seat.
-    hold_turn_deg: float = 45.0
+    # the press arm no longer reaches the seat. Of the turns the first the hold arm reaches is
+    # taken: with one of the two ends held, the wrist cannot turn the brick 45 deg (complete
+    # scenario, seeds 2, 3, 5 of both hands), and a smaller turn still shows part of the end face.
+    hold_turns_deg: tuple[float, ...] = (45.0, 30.0, 15.0, 0.0)
+    # s at most held still, after a move, until an end-held brick stops swinging in its hand
+    # (``GraspParams.rest_speed``), before its in-hand frame and before the press: cantilevered in
+    # one finger pair, the soft hand's brick swung 2 deg about the pinch axis for about 1 s after the
+    # tabletop's 0.3 s ``PRESENT_SETTLE`` (SI, complete scenario, seed 11).
+    settle_time: float = 2.0
     # How far the hold hand rises, opened, before the pull test (m).
     withdraw_height: float = 0.08
     # The press arm comes in to the seat from this far out on its own side and above it (m), so

@@ -47,8 +47,8 @@ from .world import AssemblyWorld, nearest_block, noise_scene_poses, process_mode
 
 #: The stages of an in-air trial, in the order a trial reaches them.
 STAGES = ("grasped", "lifted", "in_contact", "clutched", "held")
-#: The components of a planar error (``planar_error``).
-PLANAR = ("x_mm", "y_mm", "yaw_deg")
+#: The components of a pose offset (``pose_offset``).
+OFFSET_KEYS = ("x_mm", "y_mm", "yaw_deg", "tilt_deg")
 #: Outcomes of an in-air trial ("off_by_N" for any N >= 1).
 OUTCOMES = (
     "held",
@@ -107,6 +107,16 @@ def hold_pose(
     return se3(R, centre) @ invert(X_EO)
 
 
+def _reachable_hold_pose(arm, X_EO, X_WC, towards, p: InAirParams = IN_AIR) -> np.ndarray:
+    """The first of the hold poses turned ``p.hold_turns_deg`` towards the sensor that ``arm``
+    reaches (IK from its posture); ``_Stop`` when it reaches none."""
+    for turn in p.hold_turns_deg:
+        X_WE = hold_pose(X_EO, X_WC, towards, turn)
+        if arm.ik(X_WE) is not None:
+            return X_WE
+    raise _Stop("unreachable", "the hold arm reaches none of its hold poses")
+
+
 def stacked_offset(X_EO_lower: np.ndarray, X_EO_upper: np.ndarray, p: InAirParams = IN_AIR):
     """X_01: the upper brick's intended pose in the lower one's frame: on top, ``p.stack_pitches``
     along the lower brick towards its free end, turned so that the upper hand's end lies beyond."""
@@ -121,9 +131,11 @@ def seat_pose(X_W_lower: np.ndarray, X_EO_lower, X_EO_upper, p: InAirParams = IN
     return X_W_lower @ stacked_offset(X_EO_lower, X_EO_upper, p) @ invert(X_EO_upper)
 
 
-def planar_error(X_target: np.ndarray, X: np.ndarray, symmetries=(np.eye(4),)) -> dict:
-    """{"x_mm", "y_mm", "yaw_deg"} of pose X in the frame of X_target, of X's symmetric variants
-    (``Model.symmetries``) the one turned least from X_target."""
+def pose_offset(X_target: np.ndarray, X: np.ndarray, symmetries=(np.eye(4),)) -> dict:
+    """{"x_mm", "y_mm", "yaw_deg", "tilt_deg"} of pose X in the frame of X_target (the offset in
+    its xy plane, the turn about its z, the angle between the two z axes: what the clutch's
+    lattice, yaw and tilt tolerances judge), of X's symmetric variants (``Model.symmetries``) the
+    one turned least from X_target."""
     best = None
     for S in symmetries:
         D = invert(X_target) @ X @ S
@@ -135,6 +147,7 @@ def planar_error(X_target: np.ndarray, X: np.ndarray, symmetries=(np.eye(4),)) -
         "x_mm": round(float(D[0, 3]) * 1e3, 3),
         "y_mm": round(float(D[1, 3]) * 1e3, 3),
         "yaw_deg": round(yaw, 3),
+        "tilt_deg": round(float(np.degrees(np.arccos(np.clip(D[2, 2], -1.0, 1.0)))), 3),
     }
 
 
@@ -142,10 +155,10 @@ def planar_error(X_target: np.ndarray, X: np.ndarray, symmetries=(np.eye(4),)) -
 class InAirRecord:
     """What one in-air trial did: the stages it reached (``STAGES``), its outcome and, for the
     failures, why; per arm ("hold", "press") the grasp's outcome and the in-hand errors before and
-    after Algorithm 2 (IOL configurations); ``relative_error``: the upper brick's true pose against
-    the intended one on the lower brick's true pose, with the press hand above the seat before the
-    descent (``{"x_mm", "y_mm", "yaw_deg"}`` in the lower brick's frame; ``belief_error`` the same of
-    the robot's belief against the truth); ``stack_offset_mm`` how far from the intended place a
+    after Algorithm 2 (IOL configurations); ``relative_error``: with the press hand at rest at its approach, the
+    upper brick's true pose carried by the hand's remaining planned move against the intended one
+    on the lower brick's true pose (``pose_offset``, in the lower brick's frame; ``belief_error``
+    the robot's belief of the relative pose against the truth); ``stack_offset_mm`` how far from the intended place a
     clutched upper brick sits; ``final_X_WO`` the bricks' true final poses; ``timings_ms`` per stage."""
 
     config: str
@@ -176,7 +189,7 @@ class InAirRecord:
             e = when.get(role)
             return math.nan if e is None else float(e[unit])
 
-        def planar(e: dict | None, key: str) -> float:
+        def offset(e: dict | None, key: str) -> float:
             return math.nan if e is None else float(e[key])
 
         reached = set(self.stages)
@@ -197,8 +210,8 @@ class InAirRecord:
             **{f"reached_{s}": int(s in reached) for s in STAGES[1:]},
             "hold_inhand_after_mm": err("hold", self.inhand_error_after, "mm"),
             "hold_inhand_after_deg": err("hold", self.inhand_error_after, "deg"),
-            **{f"relative_{k}": planar(self.relative_error, k) for k in PLANAR},
-            **{f"belief_{k}": planar(self.belief_error, k) for k in PLANAR},
+            **{f"relative_{k}": offset(self.relative_error, k) for k in OFFSET_KEYS},
+            **{f"belief_{k}": offset(self.belief_error, k) for k in OFFSET_KEYS},
         }
 
 
@@ -232,6 +245,7 @@ def run_inair_trial(
     p: InAirParams = IN_AIR,
     on_stage=None,
     gui: bool = False,
+    seat_offset=None,
 ) -> InAirRecord:
     """One in-air trial of ``config`` (H, HI, S, SI: the same hand on both arms, with or without
     in-hand localization), seeded by ``seed`` (sensor noise; in ``complete`` also the placement).
@@ -239,8 +253,14 @@ def run_inair_trial(
     believed poses ``X_bar`` (the two blocks' means of repeated localizations, as the tabletop
     noise scenario's; the first is the hold arm's). ``on_stage(stage, world)`` is called after every
     stage ("scene", "grasp_hold", "grasp_press", "inhand_press", "inhand_hold", "carry",
-    "contact", "insert", "release", "pull")."""
+    "contact", "insert", "release", "pull"). ``seat_offset`` (the capture region,
+    ``experiments.inair``): (dx mm, dy mm, dyaw deg); an oracle then reads both bricks' true poses
+    in their hands (the lower one where it is held, the upper one at the approach: a perfect
+    Algorithm 2 in place of the configuration's) and the seat is moved by the offset, in the
+    intended upper brick's frame (x along its length): the press's own tolerance."""
     hand, iol = check_config(config)
+    if seat_offset is not None and len(seat_offset) != 3:
+        raise InputError(f"seat_offset is (dx mm, dy mm, dyaw deg), got {seat_offset!r}")
     check_scenario(scenario)
     noise = _check_noise_pair(scenario, noise)
     if scenario == "noise" and X_bar is None:
@@ -276,7 +296,8 @@ def run_inair_trial(
         share_model(world)
         lap("scene", world)
         try:
-            _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, lap)
+            trial = (scenario, noise, X_bar, iol, press_arm, seat_offset)
+            _run(world, record, rng, X_WC, trial, p, lap)
         except _Stop as stop:
             record.outcome, record.reason = stop.outcome, stop.reason
         except ArmCollision as e:
@@ -300,7 +321,8 @@ def _beliefs(world, rng, X_WC, scenario, noise, X_bar, hold_arm):
     return [d.X for d in two]
 
 
-def _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, lap):
+def _run(world, record, rng, X_WC, trial, p, lap):
+    scenario, noise, X_bar, iol, press_arm, seat_offset = trial
     arms = {"hold": p.hold_arm, "press": press_arm}
     beliefs = dict(
         zip(("hold", "press"), _beliefs(world, rng, X_WC, scenario, noise, X_bar, p.hold_arm))
@@ -341,11 +363,10 @@ def _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, la
         planning of ``localize_grasped`` shows most of it) and, with in-hand localization, localize
         it there."""
         arm = world.arm
-        if X_WE is not None and arm.ik(X_WE) is None:
-            raise _Stop("unreachable", f"the {arms[role]} arm cannot reach its in-hand pose")
+        if X_WE is not None:
+            _move_to(world, arm, X_WE, free_space=True)
+            _settle(world, blocks[role], p)
         if not iol:
-            if X_WE is not None:
-                _move_to(world, arm, X_WE, free_space=True)
             return
         ih = localize_grasped(
             world,
@@ -361,24 +382,42 @@ def _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, la
         if ih.ok:
             X_EO[role] = ih.X_EO_est
 
+    def oracle(role: str) -> None:
+        """The capture region's perfect in-hand localization: ``role``'s brick's true pose in its
+        hand as the robot's encoders place the hand."""
+        X_WE = world.arms[arms[role]].end_effector_pose()
+        X_EO[role] = invert(X_WE) @ world.X_WO(blocks[role])
+
     # The press arm's brick first, where the view planning presents it; then it waits at home
     # while the hold arm's brick is localized where it is then held still, on the optical axis.
     with world.using(press_arm) as arm:
         localize("press", None)
         _move_q(world, arm, arm.home)
     lap("inhand_press", world)
-    with world.using(p.hold_arm):
-        localize("hold", hold_pose(X_EO["hold"], X_WC, towards, p.hold_turn_deg))
+    with world.using(p.hold_arm) as arm:
+        localize("hold", _reachable_hold_pose(arm, X_EO["hold"], X_WC, towards, p))
     lap("inhand_hold", world)
     for role in ("hold", "press"):
         if bottom_height(world, blocks[role]) < 0.01:
             raise _Stop("dropped", f"the {role} brick fell out of its hand")
+    if seat_offset is not None:
+        oracle("hold")
     # The press: the upper brick's seat from both beliefs.
     X_W_lower = world.arms[p.hold_arm].end_effector_pose() @ X_EO["hold"]
     seen = {}
 
     sym = world.model.symmetries
-    X_01 = stacked_offset(X_EO["hold"], X_EO["press"], p)
+    plan = {}
+
+    def plan_seat() -> np.ndarray:
+        """X_WE of the seat from the current beliefs (and the capture region's offset)."""
+        plan["X_01"] = stacked_offset(X_EO["hold"], X_EO["press"], p)
+        X_WE = seat_pose(X_W_lower, X_EO["hold"], X_EO["press"], p)
+        if seat_offset is None:
+            return X_WE
+        dx, dy, dyaw = seat_offset
+        shift = se3(rot_z(np.radians(dyaw)), (dx * 1e-3, dy * 1e-3, 0.0))
+        return X_W_lower @ plan["X_01"] @ shift @ invert(X_EO["press"])
 
     def as_believed(X_lower_true: np.ndarray) -> np.ndarray:
         """The lower brick's true pose in the symmetric variant nearest the belief's frame."""
@@ -390,17 +429,21 @@ def _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, la
     def intended(X_lower_true: np.ndarray) -> np.ndarray:
         """Where the upper brick should be on the lower brick's true pose: the plan's offset X_01
         (in the believed lower frame) from the true pose's variant nearest the belief."""
-        return as_believed(X_lower_true) @ X_01
+        return as_believed(X_lower_true) @ plan["X_01"]
+
+    def measure(X_WE_seat: np.ndarray) -> None:
+        """The relative pose errors with the press hand at rest at its approach: the upper
+        brick's true pose carried by the hand's remaining planned move (to X_WE_seat) against the
+        intended place on the lower brick's true pose, and the robot's belief of the relative pose
+        against the truth."""
+        X_WE = world.arm.end_effector_pose()
+        lower, upper = world.X_WO(blocks["hold"]), world.X_WO(blocks["press"])
+        record.relative_error = pose_offset(intended(lower), X_WE_seat @ invert(X_WE) @ upper, sym)
+        record.belief_error = pose_offset(
+            invert(X_W_lower) @ X_WE @ X_EO["press"], invert(as_believed(lower)) @ upper, sym
+        )
 
     def watch(stage, w):
-        if stage == "carry" and "carried" in seen:
-            press = w.arms[press_arm]
-            X_up_belief = press.end_effector_pose() @ X_EO["press"]
-            lower, upper = w.X_WO(blocks["hold"]), w.X_WO(blocks["press"])
-            record.relative_error = planar_error(intended(lower), upper, sym)
-            record.belief_error = planar_error(
-                invert(X_W_lower) @ X_up_belief, invert(as_believed(lower)) @ upper, sym
-            )
         if stage in ("carry", "insert"):
             lap(stage, w)
 
@@ -409,10 +452,14 @@ def _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, la
             seen["touch"] = True
 
     with world.using(press_arm) as arm:
-        X_WE_seat = seat_pose(X_W_lower, X_EO["hold"], X_EO["press"], p)
+        X_WE_seat = plan_seat()
         # In from the press arm's own side and above, so that it does not sweep past the hold arm.
-        _move_to(world, arm, se3(None, p.approach_offset * (out + [0, 0, 1.0])) @ X_WE_seat, True)
-        seen["carried"] = True
+        _approach(world, arm, X_WE_seat, out, p)
+        _settle(world, blocks["press"], p)
+        if seat_offset is not None:
+            oracle("press")
+            X_WE_seat = plan_seat()
+        measure(X_WE_seat)
         reachable, _ = press(world, X_WE_seat, ASSEMBLY, watch, on_check)
         if not reachable:
             raise _Stop("unreachable", "the press arm cannot reach the seat")
@@ -447,6 +494,29 @@ def _run(world, record, rng, X_WC, scenario, noise, X_bar, iol, press_arm, p, la
         raise _Stop("released", "the pull parted the bricks")
     record.stages.append("held")
     record.outcome = "held"
+
+
+def _approach(world, arm, X_WE_seat: np.ndarray, out: np.ndarray, p: InAirParams = IN_AIR):
+    """Bring the press hand ``p.approach_offset`` from the seat X_WE_seat: out on the press arm's
+    own side (``out``, W, horizontal) and above, else straight above; a straight line of the hand
+    where the arm has one, so that the elbow does not sweep past the hold arm, else a joint move.
+    ``_Stop`` when the arm reaches neither approach."""
+    for direction in (out + [0.0, 0.0, 1.0], np.array([0.0, 0.0, 1.0])):
+        X_WE = se3(None, p.approach_offset * direction) @ X_WE_seat
+        line = arm.plan_line(X_WE, arm.measured_q(), step=0.02)
+        if line is not None:
+            world.follow(line, arm.path_times(line, ASSEMBLY.carry_speed))
+            return
+        if arm.ik(X_WE) is not None:
+            _move_to(world, arm, X_WE, free_space=True)
+            return
+    raise _Stop("unreachable", "the press arm reaches no approach to the seat")
+
+
+def _settle(world, block, p: InAirParams = IN_AIR) -> None:
+    """Hold still until the end-held ``block`` stops swinging in its hand (at most
+    ``p.settle_time``): the frame, or the press, that follows sees it at rest."""
+    world.wait_until_still(p.settle_time, bodies=[block.body])
 
 
 def _touching(world, a, b) -> bool:
