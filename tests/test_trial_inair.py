@@ -8,6 +8,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from softgrasp.calibration import load_calibration
+from softgrasp.experiments.inair_results import inair_table
 from softgrasp.experiments.repeatability import mean_poses
 from softgrasp.geometry import invert, rot_z, se3
 from softgrasp.params import BRICK
@@ -176,7 +177,7 @@ def test_the_study_draws_two_noises_per_trial_and_tables_every_stage(tmp_path):
         row("inair_complete", "SI", "held", list(STAGES)),
         row("inair_complete", "SI", "jam", ["grasped", "lifted", "in_contact"]),
     ]
-    text = inair.inair_table(rows)
+    text = inair_table(rows)
     line = next(ln for ln in text.splitlines() if "| SI |" in ln)
     cells = [c.strip() for c in line.split("|")[1:-1]]
     assert cells[2] == "2" and cells[3].startswith("100%") and cells[7].startswith("50%")

@@ -26,7 +26,8 @@ from .capture_map import capture_summary, run_capture_map
 from .delta_study import delta_study, delta_study_path, delta_table
 from .error_budget import budget_table, capture_tolerance, run_error_budget
 from .inair import TRIALS as INAIR_TRIALS
-from .inair import inair_table, run_inair
+from .inair import run_inair
+from .inair_results import inair_table
 from .plane_residuals import sensor_study
 from .repeatability import mean_poses, mean_poses_path
 from .sensitivity import (

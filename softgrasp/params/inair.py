@@ -93,8 +93,16 @@ class InAirParams:
     # Rethink's +/-5 mm precision of a hand.
     lean_soft_deg: float = 4.0
     lean_hard_deg: float = 8.0
-    # Where the lower brick is held (and localized in the hand): on the sensor's optical axis at
-    # ``ArmParams.present_distance``, upright, its free end towards the press arm.
+    # Where the lower brick is held (and localized in the hand): on the sensor's optical axis,
+    # upright, its free end towards the press arm, ``hold_distance`` m from the sensor. The press
+    # arm's brick is localized at its approach to the seat (``approach_out``, ``approach_rise``),
+    # which the rise brings nearer the sensor by rise x cos(35 deg) (the optical axis 55 deg below
+    # the horizontal). The Kinect reads nothing nearer than 0.4 m (``SensorParams.min_range``): at
+    # the tabletop's 0.45 m (``ArmParams.present_distance``) and a rise of 0.08 m the press brick
+    # read no depth at all; farther than 0.48 m the hold arm reached none of its hold poses on 5 of
+    # 6 trials (0.52 m, seeds 20-25 of HI and SI). 0.48 m and a rise of 0.03 m put the press brick's
+    # centre 0.455 m from the sensor.
+    hold_distance: float = 0.48
     # deg: the lower brick's free end turned from the press arm towards the sensor where it is held
     # and localized, so that the sensor sees its free end face: the free half's studs repeat every
     # pitch, and seen side-on Algorithm 2 slid the estimate a whole pitch (SI, seeds 10-12 of the
@@ -103,6 +111,12 @@ class InAirParams:
     # taken: with one of the two ends held, the wrist cannot turn the brick 45 deg (complete
     # scenario, seeds 2, 3, 5 of both hands), and a smaller turn still shows part of the end face.
     hold_turns_deg: tuple[float, ...] = (45.0, 30.0, 15.0, 0.0)
+    # deg: a hold pose is taken only if the press arm also reaches the seat tilted this much either
+    # way about the press hand's y axis. The end-held bricks turn 2-4 deg in their grips between
+    # the grasp and the press (the in-air pilot, seeds 20-25, the brick's pose in the hand at its
+    # frame against the planned grasp), and the seat follows the lower brick's estimate: without
+    # the margin the press arm missed the seat it had been checked to reach on 2 of 6 SI trials.
+    reach_margin_deg: float = 4.0
     # s at most held still, after a move, until an end-held brick stops swinging in its hand
     # (``GraspParams.rest_speed``), before its in-hand frame and before the press: cantilevered in
     # one finger pair, the soft hand's brick swung 2 deg about the pinch axis for about 1 s after the
@@ -110,9 +124,11 @@ class InAirParams:
     settle_time: float = 2.0
     # How far the hold hand rises, opened, before the pull test (m).
     withdraw_height: float = 0.08
-    # The press arm comes in to the seat from this far out on its own side and above it (m), so
-    # that its carry does not sweep past the hold arm.
-    approach_offset: float = 0.08
+    # The press arm comes in to the seat from ``approach_out`` m out on its own side (so that its
+    # carry does not sweep past the hold arm) and ``approach_rise`` m above it: the tabletop
+    # press's ``AssemblyParams.insert_clearance``, from where it descends.
+    approach_out: float = 0.08
+    approach_rise: float = 0.03
 
 
 IN_AIR = InAirParams()

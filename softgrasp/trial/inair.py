@@ -4,13 +4,14 @@ Two arms on one torso (``sim.dual_arm``) with the same kind of hand, the one RGB
 bricks on the table. The trial is built from the tabletop trial's stages, each run by one arm
 (``RobotWorld.using``): Algorithm 1 localizes both bricks (complete scenario) or the noise scenario
 perturbs both believed poses (Eq. 1-2, a draw each); each arm grasps one brick (``execute_grasp``)
-by its outer end, its hand leaning outwards (``end_grasps``); both lift; the press arm's brick is
-localized in its hand first (HI-HI, SI-SI: ``localize_grasped``, Algorithm 2 with the hand's mask)
-and waits beside; the hold arm brings the lower brick before the sensor (``hold_pose``), is
-localized there and holds still; from the two estimates the press arm plans the upper brick's seat
-on the lower one's free studs (``seat_pose``) and presses (``insertion.press``); the hold hand opens
-and withdraws; the press arm lifts (``insertion.lift_clear``): the lower brick hanging from the
-clutch is the pull test, the same as the tabletop's.
+by its outer end, its hand leaning outwards (``end_grasps``), and parks at home; the hold arm
+brings the lower brick before the sensor (``hold_pose``, chosen where both arms reach), waits until
+it rests in the hand, localizes it there (HI-HI, SI-SI: ``localize_grasped``, Algorithm 2 with
+the hand's mask) and holds still; the press arm comes to its approach beside and above the seat
+planned on that estimate (``seat_pose``), and its brick is localized there, where only the short
+press is left; from the two estimates it plans the seat again and presses (``insertion.press``);
+the hold hand opens and withdraws; the press arm lifts (``insertion.lift_clear``): the lower brick
+hanging from the clutch is the pull test, the same as the tabletop's.
 
 Stages reached, in order (``STAGES``): grasped (both), lifted (both clear of the table), in contact
 (the bricks touched during the press), clutched (at the intended studs), held (the pull test).
@@ -33,7 +34,7 @@ from ..calibration import load_calibration
 from ..configs import check_config, check_noise, check_scenario, planar_noise
 from ..errors import InputError
 from ..geometry import invert, rot_z, se3
-from ..params import ARM, ASSEMBLY, BRICK
+from ..params import ASSEMBLY, BRICK
 from ..params.inair import IN_AIR, SIDES, InAirParams
 from ..sim.dual_arm import side_arms
 from ..sim.robot_world import ArmCollision
@@ -89,14 +90,18 @@ def free_end(X_EO: np.ndarray) -> float:
 
 
 def hold_pose(
-    X_EO: np.ndarray, X_WC: np.ndarray, towards: np.ndarray, turn_deg: float = 0.0
+    X_EO: np.ndarray,
+    X_WC: np.ndarray,
+    towards: np.ndarray,
+    turn_deg: float = 0.0,
+    distance: float = IN_AIR.hold_distance,
 ) -> np.ndarray:
     """X_WE holding the lower brick (planned grasp X_EO) upright on the sensor's optical axis,
-    ``ArmParams.present_distance`` in front of it, its free end pointing along ``towards`` (W,
-    horizontal: at the press arm) turned ``turn_deg`` towards the sensor, where it is localized in
-    the hand and then held still."""
+    ``distance`` m in front of it, its free end pointing along ``towards`` (W, horizontal: at the
+    press arm) turned ``turn_deg`` towards the sensor, where it is localized in the hand and then
+    held still."""
     optical = X_WC[:3, 2]
-    centre = X_WC[:3, 3] + ARM.present_distance * optical
+    centre = X_WC[:3, 3] + distance * optical
     f = np.array([towards[0], towards[1], 0.0], dtype=float)
     f /= np.linalg.norm(f)
     to_sensor = X_WC[:3, 3] - centre
@@ -107,14 +112,24 @@ def hold_pose(
     return se3(R, centre) @ invert(X_EO)
 
 
-def _reachable_hold_pose(arm, X_EO, X_WC, towards, p: InAirParams = IN_AIR) -> np.ndarray:
-    """The first of the hold poses turned ``p.hold_turns_deg`` towards the sensor that ``arm``
-    reaches (IK from its posture); ``_Stop`` when it reaches none."""
+def _reachable_hold_pose(world, arms: dict, X_EO: dict, X_WC, out, p: InAirParams = IN_AIR):
+    """The first of the hold poses turned ``p.hold_turns_deg`` towards the sensor where the hold
+    arm reaches it and the press arm reaches the seat it implies and its approach (IK, from the
+    planned grasps ``X_EO``, the seat also tilted ``p.reach_margin_deg`` either way about the
+    hand's y axis); ``_Stop`` when none is."""
+    hold, press_arm = world.arms[arms["hold"]], world.arms[arms["press"]]
+    rise = np.array([0.0, 0.0, p.approach_rise])
     for turn in p.hold_turns_deg:
-        X_WE = hold_pose(X_EO, X_WC, towards, turn)
-        if arm.ik(X_WE) is not None:
+        X_WE = hold_pose(X_EO["hold"], X_WC, out, turn, p.hold_distance)
+        if hold.ik(X_WE) is None:
+            continue
+        X_seat = seat_pose(X_WE @ X_EO["hold"], X_EO["hold"], X_EO["press"], p)
+        X_approach = se3(None, p.approach_out * out + rise) @ X_seat
+        # With a margin: the in-hand estimates move the seat by a few degrees.
+        margin = [X_seat @ _ry(np.radians(a)) for a in (-p.reach_margin_deg, p.reach_margin_deg)]
+        if all(press_arm.ik(X) is not None for X in [X_seat, X_approach, *margin]):
             return X_WE
-    raise _Stop("unreachable", "the hold arm reaches none of its hold poses")
+    raise _Stop("unreachable", "no hold pose lets the hold arm hold and the press arm seat")
 
 
 def stacked_offset(X_EO_lower: np.ndarray, X_EO_upper: np.ndarray, p: InAirParams = IN_AIR):
@@ -252,7 +267,7 @@ def run_inair_trial(
     ``noise`` (noise scenario): two draws (x mm, y mm, theta deg), one per brick, added to the
     believed poses ``X_bar`` (the two blocks' means of repeated localizations, as the tabletop
     noise scenario's; the first is the hold arm's). ``on_stage(stage, world)`` is called after every
-    stage ("scene", "grasp_hold", "grasp_press", "inhand_press", "inhand_hold", "carry",
+    stage ("scene", "grasp_hold", "grasp_press", "inhand_hold", "inhand_press", "carry",
     "contact", "insert", "release", "pull"). ``seat_offset`` (the capture region,
     ``experiments.inair``): (dx mm, dy mm, dyaw deg); an oracle then reads both bricks' true poses
     in their hands (the lower one where it is held, the upper one at the approach: a perfect
@@ -358,14 +373,14 @@ def _run(world, record, rng, X_WC, trial, p, lap):
     sigma = belief_sigma(scenario, noise and noise[0])
     record.inhand_error_after = {}
 
-    def localize(role: str, X_WE: np.ndarray | None) -> None:
-        """Bring ``role``'s brick before the sensor (to the hand pose X_WE; None: where the view
-        planning of ``localize_grasped`` shows most of it) and, with in-hand localization, localize
-        it there."""
-        arm = world.arm
-        if X_WE is not None:
-            _move_to(world, arm, X_WE, free_space=True)
-            _settle(world, blocks[role], p)
+    def look(role: str, X_WE: np.ndarray) -> None:
+        """With ``role``'s hand at rest at X_WE, wait until its end-held brick rests too and, with
+        in-hand localization (Algorithm 2 with the hand's mask), localize it there; in the capture
+        region an oracle reads it instead."""
+        _settle(world, blocks[role], p)
+        if seat_offset is not None:
+            oracle(role)
+            return
         if not iol:
             return
         ih = localize_grasped(
@@ -388,20 +403,15 @@ def _run(world, record, rng, X_WC, trial, p, lap):
         X_WE = world.arms[arms[role]].end_effector_pose()
         X_EO[role] = invert(X_WE) @ world.X_WO(blocks[role])
 
-    # The press arm's brick first, where the view planning presents it; then it waits at home
-    # while the hold arm's brick is localized where it is then held still, on the optical axis.
-    with world.using(press_arm) as arm:
-        localize("press", None)
-        _move_q(world, arm, arm.home)
-    lap("inhand_press", world)
+    # The hold arm's brick first, where it is then held still, on the optical axis (the press arm
+    # waits at home, out of the view).
     with world.using(p.hold_arm) as arm:
-        localize("hold", _reachable_hold_pose(arm, X_EO["hold"], X_WC, towards, p))
+        X_WE_hold = _reachable_hold_pose(world, arms, X_EO, X_WC, out, p)
+        _move_to(world, arm, X_WE_hold, free_space=True)
+        look("hold", X_WE_hold)
     lap("inhand_hold", world)
-    for role in ("hold", "press"):
-        if bottom_height(world, blocks[role]) < 0.01:
-            raise _Stop("dropped", f"the {role} brick fell out of its hand")
-    if seat_offset is not None:
-        oracle("hold")
+    if bottom_height(world, blocks["hold"]) < 0.01:
+        raise _Stop("dropped", "the hold brick fell out of its hand")
     # The press: the upper brick's seat from both beliefs.
     X_W_lower = world.arms[p.hold_arm].end_effector_pose() @ X_EO["hold"]
     seen = {}
@@ -451,14 +461,16 @@ def _run(world, record, rng, X_WC, trial, p, lap):
         if "touch" not in seen and _touching(world, blocks["hold"], blocks["press"]):
             seen["touch"] = True
 
+    # Then the press arm comes to its approach to the seat planned on that estimate, and its brick
+    # is localized there: only the short press separates that posture from the seat's, so the
+    # arm's posture-dependent error nearly cancels between them.
     with world.using(press_arm) as arm:
+        X_WE_approach = _approach(world, arm, plan_seat(), out, p)
+        look("press", X_WE_approach)
+        lap("inhand_press", world)
+        if bottom_height(world, blocks["press"]) < 0.01:
+            raise _Stop("dropped", "the press brick fell out of its hand")
         X_WE_seat = plan_seat()
-        # In from the press arm's own side and above, so that it does not sweep past the hold arm.
-        _approach(world, arm, X_WE_seat, out, p)
-        _settle(world, blocks["press"], p)
-        if seat_offset is not None:
-            oracle("press")
-            X_WE_seat = plan_seat()
         measure(X_WE_seat)
         reachable, _ = press(world, X_WE_seat, ASSEMBLY, watch, on_check)
         if not reachable:
@@ -497,19 +509,21 @@ def _run(world, record, rng, X_WC, trial, p, lap):
 
 
 def _approach(world, arm, X_WE_seat: np.ndarray, out: np.ndarray, p: InAirParams = IN_AIR):
-    """Bring the press hand ``p.approach_offset`` from the seat X_WE_seat: out on the press arm's
-    own side (``out``, W, horizontal) and above, else straight above; a straight line of the hand
-    where the arm has one, so that the elbow does not sweep past the hold arm, else a joint move.
-    ``_Stop`` when the arm reaches neither approach."""
-    for direction in (out + [0.0, 0.0, 1.0], np.array([0.0, 0.0, 1.0])):
-        X_WE = se3(None, p.approach_offset * direction) @ X_WE_seat
+    """Bring the press hand ``p.approach_out`` out from the seat X_WE_seat on the press arm's own
+    side (``out``, W, horizontal) and ``p.approach_rise`` above it (else straight above, by both):
+    a straight line of the hand where the arm has one, so that the elbow does not sweep past the
+    hold arm, else a joint move. Returns the approach pose X_WE; ``_Stop`` when the arm reaches
+    neither approach."""
+    rise = np.array([0.0, 0.0, p.approach_rise])
+    for offset in (p.approach_out * out + rise, rise + [0.0, 0.0, p.approach_out]):
+        X_WE = se3(None, offset) @ X_WE_seat
         line = arm.plan_line(X_WE, arm.measured_q(), step=0.02)
         if line is not None:
             world.follow(line, arm.path_times(line, ASSEMBLY.carry_speed))
-            return
+            return X_WE
         if arm.ik(X_WE) is not None:
             _move_to(world, arm, X_WE, free_space=True)
-            return
+            return X_WE
     raise _Stop("unreachable", "the press arm reaches no approach to the seat")
 
 
