@@ -42,10 +42,10 @@ reproduce-notebooks-without-results: $(STAMP)
 
 # Beyond the paper: the insertion capture maps, the error budget, the noise sweep and the
 # sensitivity study of the soft hand and of the arm (which compares with the rows of make
-# reproduce); then notebooks 07 and 08, which draw them.
+# reproduce), and the dual-arm study in the air; then notebooks 07, 08 and 09, which draw them.
 studies: $(STAMP)
 	$(HEADLESS) $(VENV)/bin/softgrasp reproduce --experiment studies --workers $(WORKERS)
-	$(VENV)/bin/softgrasp notebooks notebooks/07_complete_system.ipynb notebooks/08_results.ipynb --workers $(WORKERS)
+	$(VENV)/bin/softgrasp notebooks notebooks/07_complete_system.ipynb notebooks/08_results.ipynb notebooks/09_inair_assembly.ipynb --workers $(WORKERS)
 
 test: lint test-package test-notebooks test-browser
 

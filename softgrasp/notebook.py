@@ -322,15 +322,17 @@ def results_summary(noise_rows: list[dict], complete_rows: list[dict]) -> str:
     return "\n".join(out)
 
 
-def stale_note(rows: list[dict], study: str) -> str | None:
-    """A line saying that ``rows`` (a study's results) were run by other code than this checkout's,
-    and how to rerun them; None when every row is of this code."""
+def stale_note(rows: list[dict], study: str, current: str | None = None) -> str | None:
+    """A line saying that ``rows`` (a study's results) were run by other code than this checkout's
+    (``current``, default the tabletop trials' ``provenance()``), and how to rerun them; None when
+    every row is of this code."""
     from .experiments.provenance import provenance
 
-    older = sorted({r["version"] for r in rows if r["version"] != provenance()})
+    current = provenance() if current is None else current
+    older = sorted({r["version"] for r in rows if r["version"] != current})
     if not older:
         return None
     return (
-        f"{study}: {sum(r['version'] != provenance() for r in rows)} of {len(rows)} rows were run "
-        f"by other code ({', '.join(older)}; this is {provenance()}): `make studies` reruns them"
+        f"{study}: {sum(r['version'] != current for r in rows)} of {len(rows)} rows were run "
+        f"by other code ({', '.join(older)}; this is {current}): `make studies` reruns them"
     )

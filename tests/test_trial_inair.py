@@ -194,3 +194,21 @@ def test_the_capture_region_is_the_tabletop_maps_grid_for_both_hands():
     assert {s.experiment for s in specs} == {inair.CAPTURE} and {s.seed for s in specs} == {0}
     with pytest.raises(Exception, match="seat_offset"):
         run_inair_trial("S", 0, "noise", [(0, 0, 0)] * 2, mean_poses(), seat_offset=(1.0, 2.0))
+
+
+@pytest.mark.slow
+def test_arms_that_touch_during_a_trial_end_it_as_an_arm_collision():
+    def push(stage, world):
+        # After the hold arm has brought its brick before the sensor, drive the press arm's hand
+        # into the hold hand's place.
+        if stage == "inhand_hold":
+            held = world.arms["left"].end_effector_pose()
+            with world.using("right") as right:
+                target = se3(np.diag([1.0, -1.0, -1.0]), held[:3, 3])
+                q = right.ik(target)
+                assert q is not None
+                world.follow([right.measured_q(), q], [0.0, 1.0])
+
+    r = run_inair_trial("H", 21, "complete", on_stage=push)
+    assert r.outcome == "arm_collision" and "left and right" in r.reason
+    assert r.stages == ["grasped", "lifted"] and r.relative_error is None

@@ -7,13 +7,16 @@ wrote. Results go to ``paths.results_dir()``; finished trials are kept, so a rer
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from ..errors import InputError
 from ..paths import repo_root, results_dir, save_figure
 from ..sim.scene import TabletopScene
+from ..trial.inair import STAGES
 from ..viz.budget import budget_figure
 from ..viz.frames import frame_overview
+from ..viz.inair import plot_relative_errors, plot_stage_rates
 from ..viz.results import (
     capture_map_figure,
     delta_figure,
@@ -25,9 +28,15 @@ from .assembly import load_rows, run_experiment
 from .capture_map import capture_summary, run_capture_map
 from .delta_study import delta_study, delta_study_path, delta_table
 from .error_budget import budget_table, capture_tolerance, run_error_budget
+from .inair import CAPTURE, run_inair
 from .inair import TRIALS as INAIR_TRIALS
-from .inair import run_inair
-from .inair_results import inair_table
+from .inair_results import (
+    capture_comparison,
+    doubling,
+    doubling_table,
+    inair_table,
+    scenario_rows,
+)
 from .plane_residuals import sensor_study
 from .repeatability import mean_poses, mean_poses_path
 from .sensitivity import (
@@ -212,22 +221,43 @@ def budget(out: Path, options=None, **_) -> list[Path]:
 
 def inair(out: Path, options=None, **_) -> list[Path]:
     """Beyond the paper: dual-arm assembly in the air (``data/results/inair.csv``), table 3 every
-    stage's rate (``data/results/table3.md``)."""
+    stage's rate, the relative error against the tabletop's and the capture region beside the
+    tabletop map (``data/results/table3.md``), and ``figures/inair_stage_rates``,
+    ``inair_relative_error`` and ``inair_capture_region`` (.png/.pdf)."""
     results = run_inair(
         trials=getattr(options, "trials", None) or INAIR_TRIALS,
         configs=_configs(options),
         workers=getattr(options, "workers", 1),
         scheduler=getattr(options, "scheduler", None),
     )
-    text = inair_table(results.rows)
+    rows = results.rows
+    text = inair_table(rows)
     print("inair: the stages each configuration reached, in the air\n" + text)
+    budget_path = results_dir() / "error_budget.json"
+    budget = json.loads(budget_path.read_text())["summary"] if budget_path.exists() else {}
+    relative = doubling(rows, budget)
+    capture_rows = scenario_rows(rows, CAPTURE)
     table = results_dir() / "table3.md"
     table.write_text(
         "# Table 3: dual-arm assembly in the air, stages reached (ours [95% Wilson CI])\n\n"
         + text
-        + "\n"
+        + "\n\n## The relative error before the press, against the tabletop's placement error\n\n"
+        + "Complete scenario; in air: |(x, y)| of the upper brick's truth against its intended place"
+        + " with the press hand at its approach; tabletop: the error budget's truth RMS at the first"
+        + " touch (`error_budget.json`).\n\n"
+        + doubling_table(relative)
+        + "\n## The capture region of the press, in air and on the table (in-hand pose known)\n\n"
+        + capture_comparison(capture_summary(capture_rows), capture_tolerance())
     )
-    return [results.path, table]
+    figures = [
+        save_figure(plot_stage_rates(rows, STAGES), "inair_stage_rates", out, pdf=True),
+        save_figure(plot_relative_errors(rows, relative), "inair_relative_error", out, pdf=True),
+    ]
+    if capture_rows:
+        title = "In-air press capture region: both in-hand poses known exactly"
+        fig = capture_map_figure(capture_rows, title=title)
+        figures.append(save_figure(fig, "inair_capture_region", out, pdf=True))
+    return [results.path, table, *figures]
 
 
 def real(out: Path, options=None, **_) -> list[Path]:
