@@ -212,3 +212,31 @@ def test_arms_that_touch_during_a_trial_end_it_as_an_arm_collision():
     r = run_inair_trial("H", 21, "complete", on_stage=push)
     assert r.outcome == "arm_collision" and "left and right" in r.reason
     assert r.stages == ["grasped", "lifted"] and r.relative_error is None
+
+
+def test_the_doubling_compares_medians_and_rms_against_the_tabletop_touch():
+    from softgrasp.experiments.inair_results import doubling, doubling_table
+
+    def row(x_mm, y_mm):
+        offsets = {"x_mm": x_mm, "y_mm": y_mm, "yaw_deg": 0.0, "tilt_deg": 0.0}
+        return {
+            "experiment": "inair_complete",
+            "config": "SI",
+            **{f"{kind}_{k}": v for kind in ("relative", "belief") for k, v in offsets.items()},
+        }
+
+    rows = [row(3.0, 4.0), row(0.6, 0.8), row(0.0, 1.0)]  # |(x, y)| 5, 1, 1 mm
+    budget = {
+        "summary": {"SI": {"truth_rms_mm": 2.0}},
+        "rows": [
+            {"config": "SI", "variant": "all", "truth": [0.0, 0.5, 0.1]},
+            {"config": "SI", "variant": "all", "truth": [0.0, 2.0, 0.1]},
+            {"config": "SI", "variant": "-sensor", "truth": [9.0, 9.0, 0.0]},  # not every source on
+        ],
+    }
+    s = doubling(rows, budget)["SI"]
+    assert s["n"] == 3 and s["inair_median_mm"] == pytest.approx(1.0)
+    assert s["inair_rms_mm"] == pytest.approx(np.sqrt(9.0))
+    assert s["tabletop_n"] == 2 and s["tabletop_median_mm"] == pytest.approx(1.25)
+    assert s["ratio"] == pytest.approx(1.5) and s["median_ratio"] == pytest.approx(0.8)
+    assert "| SI | 3 | 3.00 | 1.00 |" in doubling_table({"SI": s})

@@ -89,21 +89,33 @@ def planar_offsets_mm(rows: list[dict], kind: str = "relative") -> np.ndarray:
 def doubling(rows: list[dict], budget: dict, scenario: str = "inair_complete") -> dict:
     """Per configuration: the in-air relative error before the press (RMS and median of |(x, y)|,
     mm, over the trials that reached the approach) beside the tabletop's placement error at the
-    first touch (the error budget's truth RMS, ``error_budget.json``, the complete scenario), and
-    their ratio: the paper's "doubles the uncertainties" (Sec. 4) would be about 2."""
+    first touch (``budget``: ``error_budget.json``, the complete scenario with every error source
+    on: its truth RMS, and the median of its rows), and their ratios: the paper's "doubles the
+    uncertainties" (Sec. 4) would be about 2. The median ratio is the one a few far-off presses
+    (a brick a pitch off, or turned in its grip) do not decide."""
     out = {}
     for config in CONFIGS:
         d = planar_offsets_mm(scenario_rows(rows, scenario, config))
         belief = planar_offsets_mm(scenario_rows(rows, scenario, config), "belief")
-        tabletop = budget.get(config, {}).get("truth_rms_mm", math.nan)
+        tabletop = budget.get("summary", {}).get(config, {}).get("truth_rms_mm", math.nan)
+        touch = [
+            math.hypot(*r["truth"][:2])
+            for r in budget.get("rows", [])
+            if r["config"] == config and r["variant"] == "all" and "truth" in r
+        ]
+        tabletop_median = float(np.median(touch)) if touch else math.nan
         rms = float(np.sqrt(np.mean(d**2))) if d.size else math.nan
+        median = float(np.median(d)) if d.size else math.nan
         out[config] = {
             "n": int(d.size),
             "inair_rms_mm": rms,
-            "inair_median_mm": float(np.median(d)) if d.size else math.nan,
+            "inair_median_mm": median,
             "belief_rms_mm": float(np.sqrt(np.mean(belief**2))) if belief.size else math.nan,
+            "tabletop_n": len(touch),
             "tabletop_rms_mm": float(tabletop),
+            "tabletop_median_mm": tabletop_median,
             "ratio": rms / tabletop if tabletop else math.nan,
+            "median_ratio": median / tabletop_median if tabletop_median else math.nan,
         }
     return out
 
@@ -111,13 +123,15 @@ def doubling(rows: list[dict], budget: dict, scenario: str = "inair_complete") -
 def doubling_table(summary: dict) -> str:
     """Markdown of ``doubling``."""
     lines = [
-        "| config | n | in-air RMS mm | in-air median mm | belief RMS mm | tabletop RMS mm | ratio |",
-        "|---|---|---|---|---|---|---|",
+        "| config | n | in-air RMS mm | in-air median mm | belief RMS mm | tabletop n | tabletop RMS mm "
+        "| tabletop median mm | RMS ratio | median ratio |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for config, s in summary.items():
         lines.append(
             f"| {config} | {s['n']} | {s['inair_rms_mm']:.2f} | {s['inair_median_mm']:.2f} | "
-            f"{s['belief_rms_mm']:.2f} | {s['tabletop_rms_mm']:.2f} | {s['ratio']:.1f} |"
+            f"{s['belief_rms_mm']:.2f} | {s['tabletop_n']} | {s['tabletop_rms_mm']:.2f} | "
+            f"{s['tabletop_median_mm']:.2f} | {s['ratio']:.1f} | {s['median_ratio']:.1f} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -183,10 +197,16 @@ def inair_findings(rows: list[dict], doubled: dict) -> str:
         if top:
             text += f"; commonest failure: {top} ({fails[top]} of {sum(fails.values())} failures)"
         lines.append(text + ".")
-    ratios = [f"{c} {s['ratio']:.1f}x" for c, s in doubled.items() if s["n"]]
+    ratios = [
+        f"{c} {s['median_ratio']:.1f}x (RMS {s['ratio']:.1f}x)"
+        for c, s in doubled.items()
+        if s["n"]
+    ]
     if ratios:
         lines.append(
             "- **Relative error before the press**, in air against the tabletop's placement error "
-            "(RMS, complete scenario): " + ", ".join(ratios) + ' (the paper expects "doubles": 2x).'
+            "(median, complete scenario): "
+            + ", ".join(ratios)
+            + ' (the paper expects "doubles": 2x).'
         )
     return "\n".join(lines)

@@ -234,7 +234,7 @@ def inair(out: Path, options=None, **_) -> list[Path]:
     text = inair_table(rows)
     print("inair: the stages each configuration reached, in the air\n" + text)
     budget_path = results_dir() / "error_budget.json"
-    budget = json.loads(budget_path.read_text())["summary"] if budget_path.exists() else {}
+    budget = json.loads(budget_path.read_text()) if budget_path.exists() else {}
     relative = doubling(rows, budget)
     capture_rows = scenario_rows(rows, CAPTURE)
     table = results_dir() / "table3.md"
@@ -243,8 +243,8 @@ def inair(out: Path, options=None, **_) -> list[Path]:
         + text
         + "\n\n## The relative error before the press, against the tabletop's placement error\n\n"
         + "Complete scenario; in air: |(x, y)| of the upper brick's truth against its intended place"
-        + " with the press hand at its approach; tabletop: the error budget's truth RMS at the first"
-        + " touch (`error_budget.json`).\n\n"
+        + " with the press hand at its approach; tabletop: the error budget's truth at the first"
+        + " touch, every source on (`error_budget.json`).\n\n"
         + doubling_table(relative)
         + "\n## The capture region of the press, in air and on the table (in-hand pose known)\n\n"
         + capture_comparison(capture_summary(capture_rows), capture_tolerance())

@@ -62,7 +62,8 @@ def plot_stage_rates(rows: list[dict], stages, scenarios=tuple(_TITLES)):
 def plot_relative_errors(rows: list[dict], doubling: dict, scenario: str = "inair_complete"):
     """Left: per configuration the in-air relative error before the press (|(x, y)| mm of the upper
     brick's truth against its intended place, one dot per trial) beside the tabletop's placement
-    error at the first touch (error budget, RMS) and twice it (the paper's "doubles"). Right: the
+    error at the first touch (error budget, median) and twice it (the paper's "doubles"); bars are
+    medians, which a few far-off presses do not decide. Right: the
     relative tilt (deg) against the clutch's tolerance."""
     from ..params import CLUTCH
 
@@ -79,16 +80,16 @@ def plot_relative_errors(rows: list[dict], doubling: dict, scenario: str = "inai
             )
             axis.scatter(k + jitter[held], vals[held], s=14, color=_COLOURS[config], marker="o")
         s = doubling.get(config, {})
-        t = s.get("tabletop_rms_mm", math.nan)
+        t = s.get("tabletop_median_mm", math.nan)
         ax.plot([k - 0.3, k + 0.3], [t, t], color="black", lw=2)
         ax.plot([k - 0.3, k + 0.3], [2 * t, 2 * t], color="black", lw=1, ls="--")
         if s.get("n"):
-            ax.plot([k - 0.3, k + 0.3], [s["inair_rms_mm"]] * 2, color=_COLOURS[config], lw=2)
+            ax.plot([k - 0.3, k + 0.3], [s["inair_median_mm"]] * 2, color=_COLOURS[config], lw=2)
     ax.set_yscale("symlog", linthresh=1.0)
     ax.set_xticks(range(len(CONFIGS)), CONFIGS)
     ax.set_ylabel("relative error before the press, |(x, y)| mm")
     ax.set_title(
-        "in air (dots; o held, x not; bar RMS) vs tabletop RMS (black; dashed 2x)", fontsize=9
+        "in air (dots; o held, x not; bar median) vs tabletop median (black; dashed 2x)", fontsize=9
     )
     bx.axhline(CLUTCH.seat_tilt_tol_deg, color="black", ls="--", lw=1)
     bx.set_xticks(range(len(CONFIGS)), CONFIGS)
