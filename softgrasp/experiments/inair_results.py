@@ -4,10 +4,12 @@ from it, so that how the results are shown never changes the rows' fingerprint).
 from __future__ import annotations
 
 import math
+from collections import Counter
 
 import numpy as np
 
 from ..configs import CONFIGS
+from ..results.stages import reached
 from ..results.stats import wilson
 from ..trial.inair import OFFSET_KEYS, STAGES
 from .inair import SCENARIOS
@@ -27,14 +29,10 @@ def inair_table(rows: list[dict]) -> str:
             n = len(rs)
             cells = []
             for stage in STAGES:
-                k = sum(_reached(r, stage) for r in rs)
+                k = sum(reached(r, stage) for r in rs)
                 w = wilson(k, n)
                 cells.append(f"{100 * w.value:.0f}% [{100 * w.low:.0f}, {100 * w.high:.0f}]")
-            fails = {}
-            for r in rs:
-                if r["outcome"] != "held":
-                    fails[r["outcome"]] = fails.get(r["outcome"], 0) + 1
-            failures = ", ".join(f"{k} {v}" for k, v in sorted(fails.items())) or "-"
+            failures = ", ".join(f"{k} {v}" for k, v in sorted(_failures(rs).items())) or "-"
             lines.append(
                 f"| {scenario} | {config} | {n} | "
                 + " | ".join(cells)
@@ -43,8 +41,9 @@ def inair_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def _reached(row: dict, stage: str) -> bool:
-    return bool(row["grasped"]) if stage == "grasped" else bool(row[f"reached_{stage}"])
+def _failures(rows: list[dict]) -> Counter:
+    """How many of ``rows`` ended in each outcome other than "held"."""
+    return Counter(r["outcome"] for r in rows if r["outcome"] != "held")
 
 
 def _rms(rows: list[dict], kind: str) -> str:
@@ -186,10 +185,7 @@ def inair_findings(rows: list[dict], doubled: dict) -> str:
             for plain, iol in (("H", "HI"), ("S", "SI"))
             if plain in by and iol in by
         ]
-        fails: dict[str, int] = {}
-        for r in scenario_rows(rows, scenario):
-            if r["outcome"] != "held":
-                fails[r["outcome"]] = fails.get(r["outcome"], 0) + 1
+        fails = _failures(scenario_rows(rows, scenario))
         top = max(fails, key=fails.get) if fails else None
         text = f"- **{scenario}**: held after the pull test: " + ", ".join(cells)
         if gains:

@@ -7,7 +7,6 @@ wrote. Results go to ``paths.results_dir()``; finished trials are kept, so a rer
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from ..errors import InputError
@@ -27,7 +26,7 @@ from ..viz.results import (
 from .assembly import load_rows, run_experiment
 from .capture_map import capture_summary, run_capture_map
 from .delta_study import delta_study, delta_study_path, delta_table
-from .error_budget import budget_table, capture_tolerance, run_error_budget
+from .error_budget import budget_table, capture_tolerance, load_budget, run_error_budget
 from .inair import CAPTURE, run_inair
 from .inair import TRIALS as INAIR_TRIALS
 from .inair_results import (
@@ -233,9 +232,7 @@ def inair(out: Path, options=None, **_) -> list[Path]:
     rows = results.rows
     text = inair_table(rows)
     print("inair: the stages each configuration reached, in the air\n" + text)
-    budget_path = results_dir() / "error_budget.json"
-    budget = json.loads(budget_path.read_text()) if budget_path.exists() else {}
-    relative = doubling(rows, budget)
+    relative = doubling(rows, load_budget())
     capture_rows = scenario_rows(rows, CAPTURE)
     table = results_dir() / "table3.md"
     table.write_text(

@@ -10,18 +10,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..configs import CONFIGS
+from ..results.outcomes import by_config
+from ..results.stages import reached
 from ..results.stats import wilson
 
 _TITLES = {"inair_noise": "pose noise on both grasps", "inair_complete": "complete system"}
 _COLOURS = {"H": "#999999", "HI": "#333333", "S": "#a6c8ea", "SI": "#1f4e99"}
-
-
-def _reached(row: dict, stage: str) -> bool:
-    return bool(row["grasped"]) if stage == "grasped" else bool(row[f"reached_{stage}"])
-
-
-def _of(rows: list[dict], scenario: str, config: str) -> list[dict]:
-    return [r for r in rows if r["experiment"] == scenario and r["config"] == config]
 
 
 def plot_stage_rates(rows: list[dict], stages, scenarios=tuple(_TITLES)):
@@ -31,10 +25,10 @@ def plot_stage_rates(rows: list[dict], stages, scenarios=tuple(_TITLES)):
     x = np.arange(len(stages))
     for ax, scenario in zip(np.atleast_1d(axes), scenarios):
         for k, config in enumerate(CONFIGS):
-            rs = _of(rows, scenario, config)
+            rs = by_config(rows, scenario).get(config, [])
             if not rs:
                 continue
-            ws = [wilson(sum(_reached(r, s) for r in rs), len(rs)) for s in stages]
+            ws = [wilson(sum(reached(r, s) for r in rs), len(rs)) for s in stages]
             v = np.array([100 * w.value for w in ws])
             err = np.array(
                 [[100 * (w.value - w.low) for w in ws], [100 * (w.high - w.value) for w in ws]]
@@ -69,7 +63,11 @@ def plot_relative_errors(rows: list[dict], doubling: dict, scenario: str = "inai
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10.5, 4.0))
     for k, config in enumerate(CONFIGS):
-        rs = [r for r in _of(rows, scenario, config) if not math.isnan(r["relative_x_mm"])]
+        rs = [
+            r
+            for r in by_config(rows, scenario).get(config, [])
+            if not math.isnan(r["relative_x_mm"])
+        ]
         d = np.hypot([r["relative_x_mm"] for r in rs], [r["relative_y_mm"] for r in rs])
         tilt = np.array([r["relative_tilt_deg"] for r in rs])
         jitter = np.linspace(-0.15, 0.15, max(len(d), 1))[: len(d)]
