@@ -6,9 +6,11 @@ Each configuration's ``--trials`` trials run the noise scenario (Table 1's set-u
 sigma_r 20 deg) on fresh draws of the noise experiment's generator (``experiments.assembly``,
 seed ``NOISE_SEED``, not Table 1's 2016), each only up to its in-hand stage: the stage as the
 trials run it (the planned view, and a second view through the last wrist joint fused with it
-when Algorithm 2 gives up on the first), then, on the same grasp, the paper's one fixed view (the
-baseline, taken after the other views: the brick may have shifted a little in the hand, each
-frame is scored against its own truth). Prints per mode over the held grasps: how often
+when Algorithm 2 gives up on the first), then, on the same grasp, the view the planner chose when it
+ranked the candidates by the brick's usable pixels alone (as up to 0.16.0; the trials' planner ranks
+them by how well the visible surface pins the pose), then the paper's one fixed view (the
+baseline; each later view is taken after the others: the brick may have shifted a little in the
+hand, each frame is scored against its own truth). Prints per mode over the held grasps: how often
 Algorithm 2 gives up (targets: <= 5 %), the error of the pose the robot goes on with (the
 estimate, or the planned grasp when it gave up) at the 50th and 95th percentile (targets at the
 95th: <= 1.5 mm and 1 deg), and Algorithm 2's time per view (target <= 40 ms), with ratios to the
@@ -35,12 +37,17 @@ from softgrasp.experiments.assembly import _draws
 from softgrasp.experiments.repeatability import scenario_beliefs
 from softgrasp.io import write_json
 from softgrasp.params import ASSEMBLY
+from softgrasp.perception.view_planning import ViewPlanParams
 from softgrasp.trial.inhand import localize_grasped
 from softgrasp.trial.run import run_trial
 
 #: The draws' generator seed: fresh (Table 1 uses 2016, the sweep 2017, bench_inhand_prior 77).
 NOISE_SEED = 2029
-MODES = ("fixed", "planned", "fused")
+MODES = ("fixed", "planned by pixels", "planned", "fused")
+
+
+#: The planner as up to 0.16.0: candidates ranked by the brick's usable pixels alone.
+BY_PIXELS = ViewPlanParams(score="pixels")
 
 
 class _Stop(Exception):
@@ -66,8 +73,13 @@ def collect(config: str, n: int) -> list[dict]:
         fused = world.last_inhand
         planned = fused.first_view if fused.first_view is not None else fused
         block = _held_block(world, fused.X_WO_true)
+        by_pixels = localize_grasped(
+            world, block, fused.X_EO_planned, views="planned", plan_params=BY_PIXELS
+        )
         fixed = localize_grasped(world, block, fused.X_EO_planned, views="fixed")
-        out.append({"fixed": fixed, "planned": planned, "fused": fused})
+        out.append(
+            {"fixed": fixed, "planned by pixels": by_pixels, "planned": planned, "fused": fused}
+        )
         raise _Stop
 
     for i, noise in enumerate(tqdm(draws, desc=f"{config} in-hand views")):
@@ -124,7 +136,7 @@ def main() -> None:
         for m, r in rows.items():
             rate = r["gave_up"] / r["held"]
             print(
-                f"  {m:8s} gave up {r['gave_up']:3d}/{r['held']} ({rate:5.1%}); went on with "
+                f"  {m:17s} gave up {r['gave_up']:3d}/{r['held']} ({rate:5.1%}); went on with "
                 f"p50 {r['mm_p50']:5.2f} mm {r['deg_p50']:5.2f} deg, p95 {r['mm_p95']:6.2f} mm "
                 f"{r['deg_p95']:5.2f} deg ({base['mm_p95'] / max(r['mm_p95'], 1e-9):.1f}x / "
                 f"{base['deg_p95'] / max(r['deg_p95'], 1e-9):.1f}x the fixed view's); "

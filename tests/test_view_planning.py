@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from softgrasp.errors import InputError
 from softgrasp.geometry import PlanarNoise, pose_error, rot_z, se3
@@ -43,6 +44,53 @@ def test_visible_pixels_counts_what_the_hand_leaves_in_view():
     # A belief spread over poses: half the draws behind the hand, half beside it.
     half = pixels(in_front, offsets=np.stack([np.eye(4), se3(None, (-0.05, 0.0, 0.0))]))
     assert half == pytest.approx(pixels(to_the_side) / 2)
+
+
+def _box(size, spacing: float = 0.002) -> tuple[np.ndarray, np.ndarray]:
+    """Points and outward normals on the faces of a box of full extents ``size`` at the origin."""
+    half = np.asarray(size, dtype=float) / 2
+    pts, nrm = [], []
+    for axis in range(3):
+        a, b = [k for k in range(3) if k != axis]
+        u, v = np.meshgrid(*(np.arange(-half[k], half[k] + 1e-9, spacing) for k in (a, b)))
+        for sign in (-1.0, 1.0):
+            P = np.zeros((u.size, 3))
+            P[:, a], P[:, b], P[:, axis] = u.ravel(), v.ravel(), sign * half[axis]
+            pts.append(P)
+            nrm.append(np.tile(np.eye(3)[axis] * sign, (u.size, 1)))
+    return np.concatenate(pts), np.concatenate(nrm)
+
+
+def test_stability_is_zero_for_one_face_and_grows_with_the_faces_that_pin_the_pose():
+    # Camera at the origin looking along z, no hand in view; a 40 mm cube 0.5 m away seen face on
+    # (one face: it may slide in that face's plane) and turned to show three faces.
+    P, N = _box((0.04, 0.04, 0.04))
+    far_hand = np.array([[0.0, 0.0, 3.0]])
+    X_WE = se3(None, (0.0, 0.0, 0.5))
+
+    def scores(R):
+        scene = ViewScene(
+            se3(R),
+            P,
+            far_hand,
+            np.eye(4),
+            K,
+            (480, 640),
+            np.eye(4)[None],
+            (0.4, 4.0),
+            object_normals_O=N,
+        )
+        return scene.scores(X_WE[None])
+
+    face_pixels, face = scores(None)
+    corner_R = Rotation.from_euler("xy", (35.26, 45.0), degrees=True).as_matrix()
+    corner_pixels, corner = scores(corner_R)
+    assert face_pixels[0] > 1000 and face[0] < 1e-6 * face_pixels[0]
+    assert corner[0] > 0.05 * corner_pixels[0]
+    with pytest.raises(InputError, match="normals"):
+        ViewScene(se3(), P, far_hand, np.eye(4), K, (480, 640), np.eye(4)[None], (0.4, 4.0)).scores(
+            X_WE[None]
+        )
 
 
 def test_candidates_hold_the_object_on_the_optical_axis_and_offsets_start_at_the_plan():

@@ -54,11 +54,19 @@ class ViewPlanParams:
     # Reach is checked (IK) on at most this many of the best candidates, best first; when none is
     # reached, the hand goes to the paper's fixed present pose.
     reach_checks: int = 6
+    # What ranks the candidates: "stability" (how well the usable surface pins the pose,
+    # ``ViewScene.scores``; ties by pixels) or "pixels" (the usable pixels alone, as up to 0.16.0:
+    # a view of one end face scores high on pixels and leaves the brick free to slide across it).
+    score: str = "stability"
 
     def __post_init__(self):
         if self.downscale < 1 or self.object_points < 1 or self.belief_samples < 1:
             raise InputError(
                 "ViewPlanParams: downscale, object_points and belief_samples must be at least 1"
+            )
+        if self.score not in ("stability", "pixels"):
+            raise InputError(
+                f"ViewPlanParams.score must be stability or pixels, got {self.score!r}"
             )
         if not self.turns_deg or not self.tilts_deg or not self.second_turns_deg:
             raise InputError("ViewPlanParams: every candidate list needs at least one angle")
@@ -110,21 +118,24 @@ def belief_offsets(sigma_t_mm, sigma_r_deg, n: int, seed: int = 0) -> np.ndarray
     return np.stack(out)
 
 
-def _zbuffer(points_C: np.ndarray, K: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+def _zbuffer(points_C: np.ndarray, K: np.ndarray, shape: tuple[int, int]):
     """Nearest depth (m) per pixel of camera-frame points (N, 3) in an image of ``shape`` with
-    intrinsics K (+inf where no point falls)."""
+    intrinsics K (+inf where no point falls), and the index of that nearest point (-1: none)."""
     h, w = shape
     z = points_C[:, 2]
-    front = z > 1e-6
+    front = np.flatnonzero(z > 1e-6)
     p, z = points_C[front], z[front]
     u = np.floor(K[0, 0] * p[:, 0] / z + K[0, 2]).astype(np.int64)
     v = np.floor(K[1, 1] * p[:, 1] / z + K[1, 2]).astype(np.int64)
     inside = (u >= 0) & (u < w) & (v >= 0) & (v < h)
-    idx, z = v[inside] * w + u[inside], z[inside]
+    idx, z, which = v[inside] * w + u[inside], z[inside], front[inside]
     far_first = np.argsort(-z, kind="stable")
     buf = np.full(h * w, np.inf)
-    buf[idx[far_first]] = z[far_first]  # of the points on a pixel, the last written (nearest) stays
-    return buf.reshape(h, w)
+    nearest = np.full(h * w, -1, dtype=np.int64)
+    # Of the points on a pixel, the last written (the nearest) stays.
+    buf[idx[far_first]] = z[far_first]
+    nearest[idx[far_first]] = which[far_first]
+    return buf.reshape(h, w), nearest.reshape(h, w)
 
 
 def _coarse_camera(K: np.ndarray, image_shape: tuple[int, int], s: int):
@@ -142,7 +153,8 @@ class ViewScene:
     """What the planner knows of a presentation besides the hand pose: the planned grasp X_EO,
     surface samples of the object (N, 3) in O and of the hand (M, 3) in E, the camera (pose X_WC,
     intrinsics K, image shape (rows, columns)), the belief's offsets D (S, 4, 4; the object at
-    X_EO @ D) and the sensor's depth range (m)."""
+    X_EO @ D), the sensor's depth range (m) and the samples' outward normals (N, 3) in O (needed
+    by ``stability`` only)."""
 
     X_EO: np.ndarray
     object_points_O: np.ndarray
@@ -153,47 +165,82 @@ class ViewScene:
     offsets: np.ndarray
     depth_range: tuple[float, float]
     params: ViewPlanParams = ViewPlanParams()
+    object_normals_O: np.ndarray | None = None
+
+    def _views(self, X_WE: np.ndarray):
+        """Per belief offset D at hand pose X_WE: the coarse images' usable object pixels, the
+        hand's pixels in front of the object (booleans (h, w)), the index of the object sample
+        seen on each pixel (-1: none) and the object's pose in the camera frame X_CO."""
+        Ks, shape = _coarse_camera(self.K, self.image_shape, self.params.downscale)
+        kernel = np.ones((2 * self.params.dilate_px + 1,) * 2, np.uint8)
+        near, far = self.depth_range
+        X_CE = invert(self.X_WC) @ np.asarray(X_WE, dtype=float)
+        hand, _ = _zbuffer(self.hand_points_E @ X_CE[:3, :3].T + X_CE[:3, 3], Ks, shape)
+        for D in self.offsets:
+            X_CO = X_CE @ self.X_EO @ D
+            obj, sample = _zbuffer(self.object_points_O @ X_CO[:3, :3].T + X_CO[:3, 3], Ks, shape)
+            hand_front = np.isfinite(hand) & (hand <= obj)
+            hidden = cv2.dilate(hand_front.astype(np.uint8), kernel).astype(bool)
+            seen = np.isfinite(obj) & ~hidden & (obj >= near) & (obj <= far)
+            yield seen, hand_front, sample, X_CO
 
     def masks(self, X_WE: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Per belief offset, the coarse images (1 / ``params.downscale`` resolution) at hand pose
         X_WE: the object's usable pixels (in front of the hand, outside its dilated mask, within
         the depth range) and the hand's pixels in front of the object, booleans (S, h, w) each."""
-        Ks, shape = _coarse_camera(self.K, self.image_shape, self.params.downscale)
-        kernel = np.ones((2 * self.params.dilate_px + 1,) * 2, np.uint8)
-        near, far = self.depth_range
-        X_CE = invert(self.X_WC) @ np.asarray(X_WE, dtype=float)
-        hand = _zbuffer(self.hand_points_E @ X_CE[:3, :3].T + X_CE[:3, 3], Ks, shape)
-        obj_h = np.c_[self.object_points_O, np.ones(len(self.object_points_O))]
-        seen, fronts = [], []
-        for D in self.offsets:
-            obj = _zbuffer((obj_h @ (X_CE @ self.X_EO @ D).T)[:, :3], Ks, shape)
-            hand_front = np.isfinite(hand) & (hand <= obj)
-            hidden = cv2.dilate(hand_front.astype(np.uint8), kernel).astype(bool)
-            seen.append(np.isfinite(obj) & ~hidden & (obj >= near) & (obj <= far))
-            fronts.append(hand_front)
-        return np.stack(seen), np.stack(fronts)
+        views = [(seen, front) for seen, front, _, _ in self._views(X_WE)]
+        return np.stack([v[0] for v in views]), np.stack([v[1] for v in views])
 
     def pixels(self, X_WE: np.ndarray) -> np.ndarray:
         """(C,) expected number of (full-resolution) pixels of the object Algorithm 2 could use at
         each hand pose X_WE (C, 4, 4): the usable pixels of ``masks``, averaged over the belief."""
+        return self.scores(X_WE, stability=False)[0]
+
+    def scores(self, X_WE: np.ndarray, stability: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """(C,) usable pixels (``pixels``) and (C,) stability at each hand pose X_WE (C, 4, 4),
+        averaged over the belief. The stability is how well the usable surface pins the object's
+        pose: the smallest eigenvalue of the point-to-plane ICP's information sum_i a_i a_i^T,
+        a_i = [(p_i x n_i) / r, n_i], over the usable pixels' samples that face the sensor (points
+        p_i and normals n_i in O, r the object's radius; Gelfand et al., "Geometrically stable
+        sampling for the ICP algorithm", 3DIM 2003), in full-resolution pixels: one face seen
+        whole scores 0, since the object may slide in its plane. ``stability`` False: zeros."""
         X_WE = np.asarray(X_WE, dtype=float).reshape(-1, 4, 4)
-        s2 = self.params.downscale**2
-        return np.array([self.masks(X)[0].sum() / len(self.offsets) * s2 for X in X_WE])
+        if stability and self.object_normals_O is None:
+            raise InputError("the view's stability needs the object's normals (object_normals_O)")
+        P, N = self.object_points_O, self.object_normals_O
+        A = None if not stability else np.c_[np.cross(P, N) / np.linalg.norm(P, axis=1).max(), N]
+        s2, S = self.params.downscale**2, len(self.offsets)
+        pixels, stable = np.zeros(len(X_WE)), np.zeros(len(X_WE))
+        for c, X in enumerate(X_WE):
+            for seen, _, sample, X_CO in self._views(X):
+                pixels[c] += seen.sum() * s2 / S
+                if A is None:
+                    continue
+                i = sample[seen]
+                p_C, n_C = P[i] @ X_CO[:3, :3].T + X_CO[:3, 3], N[i] @ X_CO[:3, :3].T
+                a = A[i[np.einsum("ij,ij->i", p_C, n_C) < 0.0]]
+                if len(a):
+                    stable[c] += np.linalg.eigvalsh(a.T @ a)[0] * s2 / S
+        return pixels, stable
 
 
 @dataclass
 class ViewPlan:
     """The scored candidates of a presentation: hand poses X_WE (C, 4, 4), their expected usable
-    object pixels, whether the arm reaches each (None: not checked) and the index of the chosen one
-    (None: none reachable)."""
+    object pixels and stability (``ViewScene.scores``; None: not scored), whether the arm reaches
+    each (None: not checked) and the index of the chosen one (None: none reachable)."""
 
     X_WE: np.ndarray
     pixels: np.ndarray
+    stability: np.ndarray | None = None
     reachable: list | None = None
     chosen: int | None = None
     time_ms: float = 0.0
 
     @property
     def order(self) -> np.ndarray:
-        """Candidate indices, most usable pixels first (ties: the earlier candidate)."""
-        return np.argsort(-self.pixels, kind="stable")
+        """Candidate indices, best first: the most stable (when scored), then the most usable
+        pixels (ties: the earlier candidate)."""
+        if self.stability is None:
+            return np.argsort(-self.pixels, kind="stable")
+        return np.lexsort((-self.pixels, -self.stability))

@@ -262,18 +262,19 @@ def hand_points_E(
 
 
 #: Object surface samples by model (the same object each call).
-_OBJECT_POINTS: dict[int, tuple[object, np.ndarray]] = {}
+_OBJECT_POINTS: dict[int, tuple[object, tuple[np.ndarray, np.ndarray]]] = {}
 
 
-def object_points(model, n: int) -> np.ndarray:
-    """(n, 3) surface samples of ``model`` in its frame (seeded), computed once per model."""
+def object_points(model, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(n, 3) surface samples of ``model`` in its frame (seeded) and their outward normals (n, 3),
+    computed once per model."""
     key = id(model)
     if (
         key not in _OBJECT_POINTS
         or _OBJECT_POINTS[key][0] is not model
-        or len(_OBJECT_POINTS[key][1]) != n
+        or len(_OBJECT_POINTS[key][1][0]) != n
     ):
-        _OBJECT_POINTS[key] = (model, model.sample_surface(n, seed=0)[0])
+        _OBJECT_POINTS[key] = (model, model.sample_surface(n, seed=0))
     return _OBJECT_POINTS[key][1]
 
 
@@ -294,9 +295,10 @@ class ViewBelief:
         p, cam = self.params, world.camera
         if offsets is None:
             offsets = belief_offsets(*self.spread, p.belief_samples, p.belief_seed)
+        points, normals = object_points(self.model, p.object_points)
         return ViewScene(
             self.X_EO,
-            object_points(self.model, p.object_points),
+            points,
             hand_points_E(world),
             self.X_WC,
             cam.K,
@@ -304,11 +306,14 @@ class ViewBelief:
             offsets,
             (SENSOR.min_range, SENSOR.max_range),
             p,
+            normals,
         )
 
     def plan(self, world, candidates: np.ndarray) -> ViewPlan:
-        """The candidates scored (``ViewScene.pixels``), nothing chosen yet."""
-        return ViewPlan(candidates, self.scene(world).pixels(candidates))
+        """The candidates scored (``ViewScene.scores``; by ``params.score``), nothing chosen yet."""
+        stability = self.params.score == "stability"
+        pixels, stable = self.scene(world).scores(candidates, stability)
+        return ViewPlan(candidates, pixels, stable if stability else None)
 
 
 def candidate_images(world, belief: ViewBelief, X_WE: np.ndarray) -> list:

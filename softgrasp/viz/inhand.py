@@ -258,11 +258,18 @@ def plot_prior_variants(stored: dict):
 
 
 def plot_view_candidates(
-    images: list, pixels, chosen: int | None, reachable, labels: list[str], cols: int = 8
+    images: list,
+    pixels,
+    chosen: int | None,
+    reachable,
+    labels: list[str],
+    cols: int = 8,
+    stability=None,
 ):
     """The view planner's candidate presentations as it pictures them (coarse images: the believed
-    block's usable pixels yellow, the hand in front of it purple), each titled with its label and
-    expected usable pixels; the chosen one framed green, those the arm does not reach framed grey."""
+    block's usable pixels yellow, the hand in front of it purple), each titled with its label,
+    expected usable pixels and, when given, stability (``ViewScene.scores``, what ranks them); the
+    chosen one framed green, those the arm does not reach framed grey."""
     rows = -(-len(images) // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(1.6 * cols, 1.5 * rows), squeeze=False)
     for ax in axes.ravel():
@@ -279,7 +286,8 @@ def plot_view_candidates(
                 max(ys.min() - m, 0) : ys.max() + m + 1, max(xs.min() - m, 0) : xs.max() + m + 1
             ]
         ax.imshow(img, interpolation="nearest")
-        ax.set_title(f"{labels[i]}\n{pixels[i]:.0f} px", fontsize=7)
+        score = "" if stability is None else f", stability {stability[i]:.0f}"
+        ax.set_title(f"{labels[i]}\n{pixels[i]:.0f} px{score}", fontsize=7)
         ax.axis("on")
         ax.set_xticks([])
         ax.set_yticks([])
@@ -299,8 +307,8 @@ def plot_view_candidates(
 
 def plot_view_modes(stored: dict):
     """Bars per configuration of how often Algorithm 2 gave up and of the 95th-percentile error of
-    the pose the robot goes on with, for one fixed view, the planned view and planned + fused
-    views (``benchmarks/bench_inhand_views.py``'s stored figures)."""
+    the pose the robot goes on with, per view mode stored (one fixed view, the planned views, planned
+    + fused views; ``benchmarks/bench_inhand_views.py``'s stored figures)."""
     rows = stored["results"]
     configs = list(dict.fromkeys(r["config"] for r in rows))
     modes = list(dict.fromkeys(r["mode"] for r in rows))
