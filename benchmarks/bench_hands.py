@@ -249,8 +249,9 @@ def report_noise(kind, rows_, row, hand_params=None):
     if g:
         t, r = grasp_spread(rows_)
         print(
-            f"  {kind}: grasp spread (RMS against the plan, O's x y z) {np.round(t, 2)} mm, "
-            f"{np.round(r, 2)} deg; params: {hp.grasp_spread_t_mm} mm, {hp.grasp_spread_r_deg} deg"
+            f"  {kind}: grasp spread on the rig (RMS against the plan, O's x y z) {np.round(t, 2)} "
+            f"mm, {np.round(r, 2)} deg; Algorithm 2's prior (median on the robot at its in-hand "
+            f"frame, bench_inhand_prior.py): {hp.grasp_spread_t_mm} mm, {hp.grasp_spread_r_deg} deg"
         )
     d = np.array([r[2] for r in rows_ if r[2] is not None])
     if len(d):

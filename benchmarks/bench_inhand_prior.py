@@ -7,7 +7,8 @@ The frames are taken where ``AssemblyParams.inspect_at`` says (in front of the s
 For each configuration (SI: the soft hand, HI: the jaws) and scenario, ``--trials`` trials run up to
 their in-hand frame (complete: scene seeds 200 on, which no table uses; noise: the paper's noise
 drawn from seed 77, not Table 1's series), and every variant of Algorithm 2 re-localizes the same
-frames (``softgrasp.experiments.inhand_prior``). Prints per variant: how many estimates Algorithm 2
+frames (``softgrasp.experiments.inhand_prior``). Prints first how far the brick is from the plan
+in those frames (``in_hand_spread``: the hands' ``grasp_spread_*`` come from it), then per variant: how many estimates Algorithm 2
 accepts, the error of the pose the trial would insert with (the estimate, else the planned grasp),
 and how many lie within the clutch's capture (1.2 mm and 3 deg), against the named baseline, the
 variant without the prior and with the table's coverage gate (Algorithm 2 as built before); then
@@ -29,8 +30,16 @@ from dataclasses import replace
 
 from softgrasp import __version__
 from softgrasp.configs import check_config
-from softgrasp.experiments.inhand_prior import gate_rates, held_frames, relocalize, variants
+from softgrasp.experiments.inhand_prior import (
+    gate_rates,
+    held_frames,
+    in_hand_spread,
+    relocalize,
+    variants,
+)
 from softgrasp.paths import repo_root
+from softgrasp.trial.inhand import grasp_spread_at
+from softgrasp.trial.world import process_model
 
 
 def trial_arguments(description: str, trials: int, what: str, out_name: str):
@@ -56,6 +65,15 @@ def main() -> None:
         for scenario in ("complete", "noise"):
             records = held_frames(config, scenario, args.trials)
             print(f"{config}, {scenario} scenario: {len(records)} in-hand frames")
+            t, r = in_hand_spread(records, process_model().symmetries)
+            t_prior, r_prior = grasp_spread_at(hand, 20.0 if scenario == "noise" else 0.0)
+            print(
+                f"  in-hand spread (RMS offset from the plan): {t.round(2)} mm, "
+                f"{r.round(2)} deg; the prior's scales: {t_prior.round(2)} mm, {r_prior.round(2)} deg"
+            )
+            stored.setdefault("spread", []).append(
+                {"config": config, "scenario": scenario, "t_mm": t.tolist(), "r_deg": r.tolist()}
+            )
             results = {
                 name: relocalize(records, p, hand) for name, p in variants(hand, scenario).items()
             }

@@ -8,6 +8,7 @@ from softgrasp.experiments.inhand_prior import (
     HELD_OUT_SCENE_SEED,
     held_frames,
     held_out_noise,
+    in_hand_spread,
     relocalize,
     variants,
 )
@@ -46,6 +47,27 @@ def test_variants_relocalize_the_same_frames(frames):
     # Without the prior and the gate the estimate is the data's: another pose than with them.
     a, b = runs["no prior, gate 25 % (baseline)"], runs["prior, gate 5 % (default)"]
     assert not np.allclose(a.deg, b.deg)
+
+
+def test_the_in_hand_spread_is_the_rms_offset_per_axis_under_the_symmetry():
+    from types import SimpleNamespace
+
+    from softgrasp.geometry import rot_z, se3
+
+    plan = se3(rot_z(0.3), (0.01, 0.0, 0.05))
+    half_turn = se3(rot_z(np.pi))
+    offsets = [(0.003, 0.0, 0.0, 0.0), (-0.004, 0.0, 0.0, 3.0), (0.0, 0.0, 0.0, 180.0 - 4.0)]
+    records = [
+        SimpleNamespace(X_EO_planned=plan, X_EO_true=plan @ se3(rot_z(np.radians(deg)), t))
+        for *t, deg in offsets
+    ]
+    t_mm, r_deg = in_hand_spread(records, (np.eye(4), half_turn))
+    assert t_mm == pytest.approx((np.sqrt(25 / 3), 0.0, 0.0), abs=1e-9)
+    # The third brick sits a half turn and 4 deg from the plan: under the symmetry, 4 deg off.
+    assert r_deg == pytest.approx((0.0, 0.0, np.sqrt((9 + 16) / 3)), abs=1e-9)
+    assert in_hand_spread(records)[1][2] > 100  # without it, the half turn counts
+    with pytest.raises(ValueError, match="undefined"):
+        in_hand_spread([])
 
 
 def test_only_configurations_with_in_hand_localization():

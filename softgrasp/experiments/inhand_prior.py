@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 from tqdm.auto import tqdm
 
 from ..configs import check_config
@@ -68,6 +69,28 @@ def held_frames(config: str, scenario: str, n: int, progress: bool = True) -> li
         except _Stop:
             pass
     return records
+
+
+def in_hand_spread(records, symmetries=(np.eye(4),)) -> tuple[np.ndarray, np.ndarray]:
+    """How far the brick is from the planned grasp when the in-hand frame is taken, per axis of the
+    planned brick frame O over ``InHandRecord``s: the RMS offset, translation mm along x, y, z and
+    rotation deg (the rotation vector's components about them), of inv(X_EO_planned) @ X_EO_true
+    (both in the true tool frame, so the arm's error is not in it), each offset taken under the
+    object's symmetry (``symmetries``, 4x4 in O) that turns it least: a brick held a half turn
+    from the plan is the same brick."""
+    S = [np.asarray(x, dtype=float) for x in symmetries]
+    offsets = []
+    for r in records:
+        D = np.linalg.inv(r.X_EO_planned) @ r.X_EO_true
+        turned = [D @ x for x in S]
+        angles = [np.linalg.norm(Rotation.from_matrix(T[:3, :3]).as_rotvec()) for T in turned]
+        offsets.append(turned[int(np.argmin(angles))])
+    if not offsets:
+        raise ValueError("no in-hand frame: the in-hand spread is undefined")
+    D = np.array(offsets)
+    t = D[:, :3, 3] * 1e3
+    r = np.degrees(Rotation.from_matrix(D[:, :3, :3]).as_rotvec())
+    return np.sqrt((t**2).mean(axis=0)), np.sqrt((r**2).mean(axis=0))
 
 
 def variants(hand_kind: str, scenario: str = "noise") -> dict[str, InHandParams]:

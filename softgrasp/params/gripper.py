@@ -61,15 +61,17 @@ class HardGripperParams:
     solver_iterations: int = 50
     constraint_solver: str = "pgs"
     global_cfm: float = 0.0  # PGS needs no regularization (``SoftHandParams.global_cfm``)
-    # The brick's in-hand pose after closing against the planned grasp, as
-    # ``SoftHandParams.grasp_spread_t_mm`` (the same rig and draws, of them the 17 the jaws grasped
-    # and carried): the jaws square the brick up and centre it between them.
-    grasp_spread_t_mm: tuple[float, float, float] = (13.4, 0.1, 0.37)
-    grasp_spread_r_deg: tuple[float, float, float] = (0.18, 0.77, 0.35)
-    # At Algorithm 1's precision (``GRASP_SPREAD_LEVELS_MM``), 30 rig draws, all grasped
-    # (``bench_hands.py --noise-only --grasps 30 --sigma-t 1``): as ``SoftHandParams``'.
-    grasp_spread_precise_t_mm: tuple[float, float, float] = (0.85, 0.06, 0.04)
-    grasp_spread_precise_r_deg: tuple[float, float, float] = (0.25, 0.22, 0.3)
+    # The brick's in-hand pose at the in-hand frame against the planned grasp, as
+    # ``SoftHandParams.grasp_spread_t_mm`` (RMS, the same command and held-out trials: here the 22
+    # of 50 noise draws the jaws held, 0.16.0): the jaws square the brick up and centre it between
+    # them. Up to 0.16.0, on the floating-hand rig: (13.4, 0.1, 0.37) mm, (0.18, 0.77, 0.35) deg.
+    grasp_spread_t_mm: tuple[float, float, float] = (19.1, 0.94, 1.49)
+    grasp_spread_r_deg: tuple[float, float, float] = (0.25, 1.79, 2.42)
+    # At Algorithm 1's precision (``GRASP_SPREAD_LEVELS_MM``): the complete scenario's held-out
+    # trials, the 44 of 50 the jaws held; as ``SoftHandParams``'. Up to 0.16.0, on the rig:
+    # (0.85, 0.06, 0.04) mm, (0.25, 0.22, 0.3) deg.
+    grasp_spread_precise_t_mm: tuple[float, float, float] = (0.68, 0.04, 0.96)
+    grasp_spread_precise_r_deg: tuple[float, float, float] = (0.29, 0.42, 0.12)
 
     @property
     def closed_gap(self) -> float:

@@ -171,29 +171,31 @@ class SoftHandParams:
     # over a 1 mm patch, 2 E a with E = 2 GPa: 4e6 N/m), so no contact yields measurably more; 1e-8
     # already stops most fallbacks, 1e-7 is the decade above it.
     global_cfm: float = 1e-7
-    # How far the brick's true pose in the hand is from the planned grasp once the fingers have
-    # closed under the paper's pose noise (sigma_t 20 mm, sigma_r 20 deg): RMS per axis of the planned
-    # brick frame (x along the brick), translation mm and rotation deg about x, y, z. Measured on the
-    # floating-hand rig over the 48 of 50 draws it grasped and carried
-    # (``experiments.hand_validation.grasp_spread``, printed by ``benchmarks/bench_hands.py``), with
-    # the post's flat pad and the rig's link frames refreshed after every step, as the robot's world
-    # refreshes them (0.13.0; 0.12.0 read them stale: (20.6, 4.9, 1.6) mm, (0.06, 0.33, 3.3) deg; on
-    # the bumpers of 0.11.0: 43 draws, (16.7, 4.7, 2.4) mm and (3.2, 1.0, 0.15) deg). The pad keeps
-    # the brick from tilting about its length; the turn about z comes from one or two draws whose
-    # brick swivels by tens of degrees as the fingers close (90 % of the draws lie within 0.3 deg of
-    # the plan).
+    # How far the brick's true pose in the hand is from the planned grasp when the in-hand frame is
+    # taken, under the paper's pose noise (sigma_t 20 mm, sigma_r 20 deg): RMS per axis of the
+    # planned brick frame (x along the brick), translation mm and rotation deg about x, y, z, each
+    # offset under the brick's half-turn symmetry. Measured on the robot over the 48 of 50
+    # held-out trials (noise drawn from seed 77, no table's) that held the brick at their in-hand
+    # frame (``experiments.inhand_prior.in_hand_spread``, printed by
+    # ``benchmarks/bench_inhand_prior.py``, 0.16.0). Up to 0.16.0 it was measured on the
+    # floating-hand rig after closing ((20.7, 4.6, 1.6) mm, (0.04, 0.42, 3.0) deg;
+    # ``benchmarks/bench_hands.py``), which has no lift and no move to the sensor: on the robot a
+    # brick held off its centre turns about its length and tilts about its width on the way there
+    # (median 1.9 and 0.4 deg, a few by 10-50 deg), which the rig's 0.04 deg held out of the
+    # estimate. (The median absolute offsets, a Cauchy density's own scale, (15.2, 1.2, 1.2) mm and
+    # (1.9, 0.41, 0.14) deg, let more estimates of the soft hand into the clutch's capture on fresh
+    # frames, 57 against 51 %, but pin the jaws' rare turned grasps: 87 against 93 %.)
     # In-hand localization takes it as its prior (``perception.inhand.GraspPrior``).
-    grasp_spread_t_mm: tuple[float, float, float] = (20.7, 4.6, 1.6)
-    grasp_spread_r_deg: tuple[float, float, float] = (0.04, 0.42, 3.0)
-    # The same when the plan is as good as Algorithm 1's (``GRASP_SPREAD_LEVELS_MM``: 1 mm, 1 deg),
-    # 30 rig draws, all grasped (``benchmarks/bench_hands.py --noise-only --grasps 30 --sigma-t 1``).
-    # The brick seats on the post 1.9 mm above the plan in every draw (the z entry), and keeps the
-    # plan's orientation: 0.03 deg about z, below 0.005 about x and y (here 0.01 deg, the smallest
-    # scale given; on the bumpers 0.09 about y). Algorithm 2's prior when the robot's belief is that
-    # precise (the complete scenario): a wide prior there let the ICP slide the brick along its
-    # hidden length (4 mm off in two Table 2 trials of 0.5.0 whose plan was 1.2 mm off).
-    grasp_spread_precise_t_mm: tuple[float, float, float] = (0.88, 0.07, 1.91)
-    grasp_spread_precise_r_deg: tuple[float, float, float] = (0.01, 0.01, 0.03)
+    grasp_spread_t_mm: tuple[float, float, float] = (19.3, 9.6, 4.8)
+    grasp_spread_r_deg: tuple[float, float, float] = (5.7, 10.1, 6.3)
+    # The same when the plan is as good as Algorithm 1's (``GRASP_SPREAD_LEVELS_MM``: 1 mm, 1 deg):
+    # the complete scenario's held-out trials (scene seeds 200-249, the 49 of 50 that held the
+    # brick; the same command). The rig had the brick seat on the post 1.9 mm above the plan in
+    # every draw (z) and keep the plan's orientation within 0.03 deg; on the robot it is 1.8 mm in
+    # z and turns 2.6 deg (RMS) about its length. Up to 0.16.0: (0.88, 0.07, 1.91) mm,
+    # (0.01, 0.01, 0.03) deg (the rig).
+    grasp_spread_precise_t_mm: tuple[float, float, float] = (1.54, 1.45, 1.83)
+    grasp_spread_precise_r_deg: tuple[float, float, float] = (2.61, 0.39, 0.19)
     rgba: tuple[float, float, float, float] = (0.62, 0.32, 0.86, 1.0)  # violet tinted silicone
     # The hub and post in the fingers' colour (printed or cast so): the colour classifier of
     # Algorithm 2 then masks the whole hand, as the paper's masks its soft hand, and a dark post on

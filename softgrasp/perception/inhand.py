@@ -40,7 +40,8 @@ from .icp import (
 class GraspPrior:
     """How far the held object's true pose may be from the planned grasp: scales per axis of the
     planned object frame O, translation in mm along (x, y, z) and rotation in degrees about (x, y, z).
-    A hand's values are the RMS of its measured spread (``params``: ``grasp_spread_*``).
+    A hand's values are the RMS offsets measured on the robot at its in-hand frame (``params``:
+    ``grasp_spread_*``; ``experiments.inhand_prior.in_hand_spread``).
 
     The prior is a Cauchy (Lorentzian) density per axis, not a Gaussian: a grasp leaves the object
     near the plan in most draws but far off in a few (a brick turned 10 deg in the jaws by a corner
