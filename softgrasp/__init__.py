@@ -1,3 +1,3 @@
 """softgrasp: vision-guided pre- and post-grasp object localization for soft hands, in simulation."""
 
-__version__ = "0.16.0"
+__version__ = "0.17.0"
