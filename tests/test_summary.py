@@ -1,3 +1,4 @@
+import csv
 import re
 import shutil
 
@@ -5,6 +6,7 @@ import pytest
 
 from softgrasp.experiments.summary import BEGIN, END, results_summary, update_readme
 from softgrasp.paths import repo_root
+from softgrasp.results.stats import wilson
 
 COMMITTED = repo_root() / "data" / "results"
 NEEDED = ("noise.csv", "complete.csv", "noise_mean_poses.json")
@@ -32,8 +34,11 @@ def test_the_summary_holds_both_tables_and_the_repeatability_within_100_columns(
     summary = results_summary(COMMITTED)
     assert max(len(line) for line in summary.splitlines()) <= 100
     rows = {line.split(" | ")[0]: line for line in summary.splitlines() if line.startswith("| ")}
-    # Table 1's SI: 30 of 50 assembled (data/results/table1.md), the paper 30 of 50.
-    assert "60% [46, 72] · 60%" in rows["| SI"]
+    # Table 1's SI: its assembled rows of the committed noise.csv and their Wilson interval, beside
+    # the paper's 30 of 50.
+    si = [r for r in csv.DictReader(open(COMMITTED / "noise.csv")) if r["config"] == "SI"]
+    rate = wilson(sum(r["outcome"] == "assembly" for r in si), len(si))
+    assert len(si) == 50 and f"{rate} · 60%" in rows["| SI"], (str(rate), rows["| SI"])
     assert "0.26 |" in rows["| left block"] and "0.17 |" in rows["| right block"]
     assert "0.14, 0.46, 0.28" in rows["| left block"]
     assert "Table 1: 50 trials per configuration" in summary
