@@ -17,7 +17,7 @@ from scipy.spatial.transform import Rotation
 from tqdm.auto import tqdm
 
 from ..configs import check_config
-from ..geometry import pose_error, se3
+from ..geometry import pose_error, rotation_angle, se3
 from ..params import ASSEMBLY
 from ..perception.icp import FIXED_KERNELS, DepthView, likelihood, prepare, subsample
 from ..perception.inhand import InHandParams, localize_in_hand
@@ -83,8 +83,7 @@ def in_hand_spread(records, symmetries=(np.eye(4),)) -> tuple[np.ndarray, np.nda
     for r in records:
         D = np.linalg.inv(r.X_EO_planned) @ r.X_EO_true
         turned = [D @ x for x in S]
-        angles = [np.linalg.norm(Rotation.from_matrix(T[:3, :3]).as_rotvec()) for T in turned]
-        offsets.append(turned[int(np.argmin(angles))])
+        offsets.append(min(turned, key=lambda T: rotation_angle(np.eye(3), T[:3, :3])))
     if not offsets:
         raise ValueError("no in-hand frame: the in-hand spread is undefined")
     D = np.array(offsets)
